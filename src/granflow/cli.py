@@ -1,0 +1,214 @@
+"""The ``granflow`` command line.
+
+Exit status: 0 success, 2 invalid input (one line naming the parameter and its valid range),
+1 numerical failure (one line saying what failed and where).  Heavy modules are imported inside
+the subcommands so that ``granflow --help`` starts fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from ._version import __version__
+from .errors import GranflowError, NumericalError, ParameterError
+
+EXIT_NUMERICAL = 1
+EXIT_INPUT = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line and exit with status 2."""
+
+    def error(self, message):
+        self.exit(EXIT_INPUT, f"granflow: error: {message}\n")
+
+
+def _hopper_options(p):
+    from .problem import DEFAULT_RESOLUTION, TOPS
+
+    g = p.add_argument_group("hopper (SI units, angles in degrees)")
+    g.add_argument("--top", choices=TOPS, default="radial",
+                   help="top boundary: 'radial' = arc r=R carrying the Jenike radial field (default: %(default)s)")
+    g.add_argument("--theta-w", type=float, default=23.0, help="wall half-angle from vertical, deg (default: %(default)s)")
+    g.add_argument("--phi", type=float, default=30.0, help="internal friction angle, deg, in (0, 90) (default: %(default)s)")
+    g.add_argument("--phi-w", type=float, default=11.5,
+                   help="wall friction angle, deg, >= 0; >= phi means a fully rough wall (default: %(default)s)")
+    g.add_argument("--top-width", type=float, default=2.0, help="full width at the top, m (default: %(default)s)")
+    g.add_argument("--outlet-width", type=float, default=0.2, help="full outlet width, m (default: %(default)s)")
+    g.add_argument("--density", type=float, default=1500.0, help="bulk density, kg/m3 (default: %(default)s)")
+    g.add_argument("--g", type=float, default=9.81, help="gravity, m/s2 (default: %(default)s)")
+    g.add_argument("--surcharge", type=float, default=0.0, help="pressure on a flat top, Pa, >= 0 (default: %(default)s)")
+    g.add_argument("--state", default="discharge", choices=("discharge", "filling", "passive", "active"),
+                   help="stress state: discharge (passive) or filling (active) (default: %(default)s)")
+    g.add_argument("--resolution", type=int, default=DEFAULT_RESOLUTION,
+                   help="intervals along the initial data line; spacing ~ 1/N (default: %(default)s)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="granflow",
+        description="Quasi-static granular flow in silos by the method of characteristics "
+        "(Coulomb material with gravity, plane strain). SI units; angles in degrees; "
+        "stresses in outputs are compression positive.",
+    )
+    parser.add_argument("--version", action="version", version=f"granflow {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    hop = sub.add_parser("hopper", help="solve a wedge hopper and write a results folder",
+                         description="Solve the half wedge hopper (wall + axis) and write summary.json, "
+                         "wall.csv and field.npz to the results folder.")
+    _hopper_options(hop)
+    hop.add_argument("--out", default="granflow-results", help="results folder (default: %(default)s)")
+    hop.add_argument("--json", action="store_true", help="print summary.json to standard output")
+
+    rad = sub.add_parser("radial", help="the Jenike radial stress field of a wedge hopper",
+                         description="Shoot the Jenike radial stress field p = rho g r s(theta), psi(theta) "
+                         "of a wedge hopper in the discharge state.")
+    rad.add_argument("--theta-w", type=float, default=23.0, help="wall half-angle from vertical, deg (default: %(default)s)")
+    rad.add_argument("--phi", type=float, default=30.0, help="internal friction angle, deg (default: %(default)s)")
+    rad.add_argument("--phi-w", type=float, default=11.5, help="wall friction angle, deg (default: %(default)s)")
+    rad.add_argument("--json", action="store_true", help="print JSON (keys s_axis, s_wall, psi_wall_deg, wall_stress_ratio)")
+    rad.add_argument("--profile", metavar="FILE", help="write a CSV profile: theta_deg, s, psi_deg")
+
+    ver = sub.add_parser("verify", help="run the exact-solution checks and print their errors")
+    ver.add_argument("--json", action="store_true", help="print a JSON list of {case, quantity, exact, computed, rel_error}")
+
+    ben = sub.add_parser("bench", help="measure throughput and run times")
+    ben.add_argument("--json", action="store_true", help="print the figures as JSON")
+    ben.add_argument("--repeat", type=int, default=3, help="runs per measurement; the median is reported (default: %(default)s)")
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 0
+    try:
+        return _COMMANDS[args.command](args)
+    except ParameterError as exc:
+        print(f"granflow: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except NumericalError as exc:
+        print(f"granflow: numerical failure: {exc}", file=sys.stderr)
+        return EXIT_NUMERICAL
+    except GranflowError as exc:
+        print(f"granflow: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+
+
+def _problem_from_args(args):
+    from .problem import HopperProblem
+
+    return HopperProblem.from_inputs(
+        top=args.top, theta_w=args.theta_w, phi=args.phi, phi_w=args.phi_w, top_width=args.top_width,
+        outlet_width=args.outlet_width, density=args.density, g=args.g, surcharge=args.surcharge,
+        state=args.state, resolution=args.resolution,
+    )
+
+
+def _cmd_hopper(args) -> int:
+    from .hopper import solve_hopper
+
+    problem = _problem_from_args(args)
+    if problem.geometry.phi_w >= problem.material.phi:
+        print(f"granflow: notice: phi_w = {problem.geometry.phi_w:g} >= phi = {problem.material.phi:g}: "
+              "fully rough wall (the material shears along it)", file=sys.stderr)
+    result = solve_hopper(problem)
+    folder = result.save(args.out)
+    if args.json:
+        print(json.dumps(result.summary, indent=2))
+    else:
+        s = result.summary
+        print(f"{result.message}: {s['nodes']} nodes in {s['regions']} region(s), {s['runtime_s']:.3f} s")
+        print(f"wall normal stress: max {s['wall_sigma_n_max']:.6g} Pa, mean {s['wall_sigma_n_mean']:.6g} Pa")
+        print(f"results written to {folder}/")
+    return 0
+
+
+def _cmd_radial(args) -> int:
+    from .exact import radial_field
+    from .problem import Material, WedgeHopper
+
+    Material(phi=args.phi)
+    WedgeHopper(theta_w=args.theta_w, phi_w=args.phi_w)
+    field = radial_field(math.radians(args.theta_w), math.radians(args.phi), math.radians(args.phi_w))
+    report = {
+        "s_axis": field.s_axis,
+        "s_wall": field.s_wall,
+        "psi_wall_deg": math.degrees(field.psi_wall),
+        "wall_stress_ratio": field.wall_stress_ratio,
+    }
+    if args.profile:
+        _write_profile(args.profile, field)
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(f"Jenike radial field, wedge, theta_w = {args.theta_w:g}, phi = {args.phi:g}, phi_w = {args.phi_w:g} deg")
+        print(f"s(0)                  = {report['s_axis']:.10g}   (p = rho g r s on the axis)")
+        print(f"s at the wall         = {report['s_wall']:.10g}")
+        print(f"psi at the wall       = {report['psi_wall_deg']:.10g} deg")
+        print(f"sigma_n/(rho g r)     = {report['wall_stress_ratio']:.10g}   (wall normal stress, compression positive)")
+    return 0
+
+
+def _write_profile(path, field):
+    import os
+    import tempfile
+
+    import numpy as np
+
+    theta, s, psi = field.profile()
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".profile.", dir=folder)
+    except OSError as exc:
+        raise ParameterError("profile", f"cannot write {path!r}: {exc.strerror}") from None
+    with os.fdopen(fd, "w", encoding="utf-8") as fh:
+        fh.write("theta_deg,s,psi_deg\n")
+        for t, sv, pv in zip(np.degrees(theta), s, np.degrees(psi)):
+            fh.write(f"{float(t)!r},{float(sv)!r},{float(pv)!r}\n")
+    os.replace(tmp, path)
+
+
+def _cmd_verify(args) -> int:
+    from .verify import run_verification
+
+    rows = run_verification()
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        print(f"{'case':<34} {'quantity':<26} {'exact':>14} {'computed':>14} {'rel_error':>10}")
+        for r in rows:
+            print(f"{r['case']:<34} {r['quantity']:<26} {r['exact']:>14.8g} {r['computed']:>14.8g} {r['rel_error']:>10.2e}")
+    return 0
+
+
+def _cmd_bench(args) -> int:
+    from .bench import run_benchmark
+
+    if args.repeat < 1:
+        raise ParameterError("repeat", f"must be >= 1, got {args.repeat}")
+    figures = run_benchmark(repeat=args.repeat)
+    if args.json:
+        print(json.dumps(figures, indent=2))
+    else:
+        print(f"interior-node throughput: {figures['nodes_per_s']:.4g} nodes/s "
+              f"({figures['throughput_nodes']} nodes)")
+        print("radial-top hopper (stress):")
+        for r in figures["hopper_radial"]:
+            print(f"  resolution {r['resolution']:>5}: {r['nodes']:>9} nodes  {r['seconds']:.4f} s  "
+                  f"{r['seconds'] / r['nodes'] * 1e6:.3f} us/node")
+        print(f"peak memory of the largest run: {figures['peak_memory_bytes'] / 1e6:.1f} MB")
+        print(f"granflow --help: {figures['help_seconds']:.3f} s")
+    return 0
+
+
+_COMMANDS = {"hopper": _cmd_hopper, "radial": _cmd_radial, "verify": _cmd_verify, "bench": _cmd_bench}
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1096 @@
+"""Exact and semi-exact reference solutions (``../shared/physics.md`` sections 2, 6 and 7).
+
+Conventions are those of :mod:`granflow.physics`: ``x`` vertical upward, ``y`` horizontal, gravity
+along ``-x``, stresses tension positive, ``sxx = -p + q cos 2psi``, ``syy = -p - q cos 2psi``,
+``sxy = q sin 2psi`` with ``q = p sin(phi)`` and ``psi`` the direction of the algebraically largest
+(least compressive) principal stress.  All angles are in radians.
+
+Contents
+--------
+* :func:`rankine_p`, :func:`rankine_psi` -- the Rankine states below a flat, loaded top surface.
+* :func:`prandtl_nq` -- Prandtl's bearing-capacity factor of a weightless half-space.
+* :func:`lancellotta_kp` -- passive earth pressure on a rough vertical wall (Lancellotta 2002).
+* :func:`radial_field`, :class:`RadialField` -- Jenike's radial stress field in a converging wedge
+  (plane strain) or cone (axisymmetric, Haar-von Karman hoop stress), with the radial velocity field
+  of the wedge.
+* :func:`conical_critical_half_angle` -- the largest cone half-angle with a radial field.
+
+The radial field
+----------------
+Polar coordinates ``(r, theta)`` about the apex, ``x = r cos(theta)``, ``y = r sin(theta)``,
+``theta`` measured from the upward axis.  With ``p = rho g r s(theta)``, ``psi = psi(theta)`` and
+``delta = psi - theta`` (the angle from ``e_r`` to ``s1``) the stresses in the polar frame are
+
+    sigma_rr = -p + q cos 2delta,   sigma_tt = -p - q cos 2delta,   sigma_rt = q sin 2delta,
+
+and the body force is ``(-rho g cos(theta), rho g sin(theta))`` in ``(e_r, e_theta)``.  Plane polar
+equilibrium,
+
+    d sigma_rr/dr + (1/r) d sigma_rt/dtheta + (sigma_rr - sigma_tt)/r - rho g cos(theta) = 0,
+    d sigma_rt/dr + (1/r) d sigma_tt/dtheta + 2 sigma_rt / r        + rho g sin(theta) = 0,
+
+gives, with ``S = sin(phi)``, ``c = cos 2delta``, ``n = sin 2delta``, the linear system (wedge)
+
+    s' S n              + delta' 2 s S c = cos(theta) + s (1 - 3 S c)              (E1)
+    s' (-1 - S c)       + delta' 2 s S n = -sin(theta) - 3 s S n                   (E2)
+
+and ``psi' = delta' + 1``.  For the cone, the spherical equilibrium equations with the hoop stress
+``sigma_hoop = -p (1 + S)`` (major compressive principal stress, passive Haar-von Karman) add the
+terms ``(sigma_rr - sigma_hoop + sigma_rt cot(theta))/r`` to the first and
+``((sigma_tt - sigma_hoop) cot(theta) + sigma_rt)/r`` to the second equation:
+
+    (E1, cone)  right-hand side  - s S (c + 1 + n cot(theta))
+    (E2, cone)  right-hand side  - s S (n + (1 - c) cot(theta)).
+
+Both systems have the determinant ``D = 2 s S (S + cos 2delta)``, which vanishes where the radial
+direction is a characteristic (``|delta| = eps = pi/4 + phi/2``).  On the axis ``psi = 0``, ``s' = 0``
+and ``psi'(0) = (1 + s0 (1 - S)) / (k s0 S)`` with ``k = 2`` (wedge) or ``k = 4`` (cone, where
+``n cot(theta) -> 2 delta'(0)``).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq, minimize_scalar
+
+from .errors import CharacteristicCurveError, NoSolutionError, ParameterError
+from .physics import PASSIVE, normalise_state, wall_psi
+
+__all__ = [
+    "rankine_p",
+    "rankine_psi",
+    "prandtl_nq",
+    "lancellotta_kp",
+    "RadialField",
+    "radial_field",
+    "conical_critical_half_angle",
+]
+
+_HALF_PI = 0.5 * math.pi
+
+
+# --------------------------------------------------------------------------------------------
+# validation helpers
+# --------------------------------------------------------------------------------------------
+
+
+def _check_phi(phi, name="phi"):
+    phi_arr = np.asarray(phi, dtype=float)
+    if not np.all(np.isfinite(phi_arr)) or np.any(phi_arr <= 0.0) or np.any(phi_arr >= _HALF_PI):
+        raise ParameterError(name, f"must lie in (0, 90) degrees, got {_deg_text(phi_arr)}")
+    return phi_arr
+
+
+def _check_unit_weight(unit_weight):
+    w = np.asarray(unit_weight, dtype=float)
+    if not np.all(np.isfinite(w)) or np.any(w < 0.0):
+        raise ParameterError("unit_weight", f"rho*g must be finite and >= 0 N/m^3, got {unit_weight!r}")
+    return w
+
+
+def _deg_text(angle):
+    a = np.degrees(np.asarray(angle, dtype=float))
+    if a.ndim == 0:
+        return f"{float(a):.6g} deg"
+    return f"{np.array2string(a, precision=6)} deg"
+
+
+def _as_output(a):
+    """Return a float for 0-d results, the array otherwise."""
+    a = np.asarray(a, dtype=float)
+    return float(a) if a.ndim == 0 else a
+
+
+# --------------------------------------------------------------------------------------------
+# Rankine states, Prandtl, Lancellotta
+# --------------------------------------------------------------------------------------------
+
+
+def rankine_psi(state):
+    """Principal direction ``psi`` of the Rankine state below a flat horizontal top surface.
+
+    On the surface ``sxy = 0``, so ``s1`` is vertical or horizontal:
+
+    * passive (``"passive"``/``"discharge"``, horizontal compression dominant): ``psi = 0``,
+      ``s1`` (least compressive) vertical;
+    * active (``"active"``/``"filling"``): ``psi = pi/2``.
+
+    Parameters
+    ----------
+    state : str
+        ``passive``/``discharge`` or ``active``/``filling``.
+
+    Returns
+    -------
+    float
+        ``0`` or ``pi/2`` (radians).
+    """
+    return 0.0 if normalise_state(state) == PASSIVE else _HALF_PI
+
+
+def rankine_p(x, x_top, surcharge, phi, unit_weight, state):
+    """Mean pressure ``p`` of the Rankine state below a flat top surface (physics.md section 2).
+
+    The top surface ``x = x_top`` carries the vertical surcharge ``q0 >= 0`` (compression), so that
+    ``sxx = -q0`` and ``sxy = 0`` there.  Below it ``psi`` is uniform (:func:`rankine_psi`) and the
+    vertical stress grows with the weight of the overburden, ``sxx = -(q0 + rho g (x_top - x))``.
+    With ``sxx = -p (1 -+ sin phi)`` for ``psi = 0`` or ``pi/2``:
+
+        passive:  p = (q0 + rho g (x_top - x)) / (1 - sin phi),     psi = 0
+        active:   p = (q0 + rho g (x_top - x)) / (1 + sin phi),     psi = pi/2
+
+    The field satisfies ``d sxx/dx + d sxy/dy = rho g`` and ``d sxy/dx + d syy/dy = 0`` exactly; its
+    characteristics are straight lines.
+
+    Parameters
+    ----------
+    x : float or array_like
+        Height of the points (m), ``x <= x_top``.
+    x_top : float
+        Height of the top surface (m).
+    surcharge : float
+        ``q0 >= 0`` (Pa), vertical compression on the surface; ``0`` is a free surface.
+    phi : float
+        Angle of internal friction (radians), in (0, pi/2).
+    unit_weight : float
+        ``rho g >= 0`` (N/m^3).
+    state : str
+        ``passive``/``discharge`` or ``active``/``filling``.
+
+    Returns
+    -------
+    float or ndarray
+        ``p`` (Pa, compression positive), shaped like ``x``.
+
+    Raises
+    ------
+    ParameterError
+        For ``phi`` outside (0, 90) degrees, negative surcharge or unit weight, points above the
+        surface, or an unknown state.
+    """
+    state = normalise_state(state)
+    phi = float(_check_phi(phi))
+    unit_weight = float(_check_unit_weight(unit_weight))
+    q0 = float(surcharge)
+    if not (np.isfinite(q0) and q0 >= 0.0):
+        raise ParameterError("surcharge", f"must be finite and >= 0 Pa, got {surcharge!r}")
+    x = np.asarray(x, dtype=float)
+    x_top = float(x_top)
+    depth = x_top - x
+    if np.any(depth < -1e-12 * max(1.0, abs(x_top))):
+        raise ParameterError("x", f"points must lie at or below the top surface x_top = {x_top:.6g} m")
+    depth = np.maximum(depth, 0.0)
+    sin_phi = math.sin(phi)
+    factor = 1.0 - sin_phi if state == PASSIVE else 1.0 + sin_phi
+    return _as_output((q0 + unit_weight * depth) / factor)
+
+
+def prandtl_nq(phi):
+    """Prandtl's bearing-capacity factor of a weightless half-space under a strip load.
+
+        N_q = tan^2(pi/4 + phi/2) exp(pi tan(phi))
+
+    ``N_q`` is the ratio of the collapse pressure under the strip to the surcharge beside it: a
+    passive Rankine zone below the loaded strip, a centred fan turning ``psi`` by ``pi/2`` and an
+    active Rankine zone below the surcharge.
+
+    Parameters
+    ----------
+    phi : float or array_like
+        Angle of internal friction (radians), in [0, pi/2); ``phi = 0`` gives 1.
+
+    Returns
+    -------
+    float or ndarray
+    """
+    phi_arr = np.asarray(phi, dtype=float)
+    if not np.all(np.isfinite(phi_arr)) or np.any(phi_arr < 0.0) or np.any(phi_arr >= _HALF_PI):
+        raise ParameterError("phi", f"must lie in [0, 90) degrees, got {_deg_text(phi_arr)}")
+    return _as_output(np.tan(0.25 * np.pi + 0.5 * phi_arr) ** 2 * np.exp(np.pi * np.tan(phi_arr)))
+
+
+def lancellotta_kp(phi, delta):
+    """Passive earth-pressure coefficient of a weightless soil on a rough vertical wall.
+
+    Lancellotta (2002): a Rankine zone under the surcharge ``q``, a centred fan at the wall top and
+    a uniform zone along the wall give the exact wall normal stress ``sigma_n = K_p q`` with
+
+        K_p = cos(delta) / (1 - sin phi) [cos(delta) + sqrt(sin^2 phi - sin^2 delta)]
+              * exp(2 theta tan phi),
+        2 theta = asin(sin(delta) / sin(phi)) + delta.
+
+    ``phi = 30``, ``delta = 15`` degrees gives ``K_p = 4.2877``; ``delta = 0`` gives the Rankine
+    value ``(1 + sin phi)/(1 - sin phi)``.
+
+    Parameters
+    ----------
+    phi : float or array_like
+        Angle of internal friction (radians), in (0, pi/2).
+    delta : float or array_like
+        Wall friction angle (radians), ``0 <= delta <= phi``.
+
+    Returns
+    -------
+    float or ndarray
+    """
+    phi_arr = _check_phi(phi)
+    delta_arr = np.asarray(delta, dtype=float)
+    if not np.all(np.isfinite(delta_arr)) or np.any(delta_arr < 0.0) or np.any(delta_arr > phi_arr):
+        raise ParameterError(
+            "delta", f"wall friction must lie in [0, phi] = [0, {_deg_text(np.max(phi_arr))}], "
+            f"got {_deg_text(delta_arr)}"
+        )
+    sin_phi = np.sin(phi_arr)
+    ratio = np.clip(np.sin(delta_arr) / sin_phi, -1.0, 1.0)
+    two_theta = np.arcsin(ratio) + delta_arr
+    root = np.sqrt(np.maximum(sin_phi**2 - np.sin(delta_arr) ** 2, 0.0))
+    kp = (
+        np.cos(delta_arr) / (1.0 - sin_phi) * (np.cos(delta_arr) + root)
+        * np.exp(two_theta * np.tan(phi_arr))
+    )
+    return _as_output(kp)
+
+
+# --------------------------------------------------------------------------------------------
+# Radial stress field: the ODE system
+# --------------------------------------------------------------------------------------------
+
+_GEOMETRIES = {"wedge": "wedge", "plane": "wedge", "conical": "conical", "cone": "conical"}
+
+# Integration tolerances of the stress ODE (the field is a reference: keep it near round-off).
+_RTOL = 1e-12
+_ATOL = 1e-14
+# ``S + cos 2delta`` below this ends an integration: the radial direction has become (numerically)
+# a characteristic and the system (E1)-(E2) is singular.  ``S + cos 2delta ~ 2 cos(phi) (eps -
+# |delta|)`` so this is ``|delta|`` within ~1e-9 of ``eps``.
+_FOLD_TOL = 1e-9
+# Tolerance of the bracket scan of the shooting (the root is polished at _RTOL).
+_SCAN_RTOL = 1e-10
+# s(0) = 1/t is scanned on a log grid, 3 points per decade, from t = 0 (the weightless limit
+# s(0) -> infinity) and t = 1e-6 up to t = max(1e4, 1/theta_w) (s(0) ~ 3 theta_w for small
+# half-angles and rough walls; very small s(0) make the cone's axis boundary layer expensive).
+
+
+def _t_grid(theta_w):
+    top = max(4.0, math.ceil(math.log10(1.0 / theta_w)) + 1.0)
+    return np.concatenate(([0.0], np.logspace(-6.0, top, int(round(3 * (top + 6.0))) + 1)))
+
+
+class _Fold(Exception):
+    """Internal: the integration reached ``D = 0`` (or ``s <= 0``) before the wall."""
+
+    def __init__(self, theta, reason):
+        self.theta = theta
+        self.reason = reason
+        super().__init__(reason)
+
+
+def _numerators(theta, s, delta, t, sin_phi, conical):
+    """``(N_s, N_delta, D)`` with ``s' = N_s / D``, ``delta' = N_delta / D`` (Cramer on E1-E2).
+
+    ``t`` multiplies the gravity terms: the unknown is ``s_hat = s / s0 = t s`` with ``t = 1/s0``,
+    so that ``t = 0`` (``s0 -> infinity``, the weightless limit) is an ordinary member of the family.
+    ``theta > 0`` for the cone.
+    """
+    c = math.cos(2.0 * delta)
+    n = math.sin(2.0 * delta)
+    S = sin_phi
+    a11 = S * n
+    a12 = 2.0 * s * S * c
+    a21 = -1.0 - S * c
+    a22 = 2.0 * s * S * n
+    b1 = t * math.cos(theta) + s * (1.0 - 3.0 * S * c)
+    b2 = -t * math.sin(theta) - 3.0 * s * S * n
+    if conical:
+        cot = math.cos(theta) / math.sin(theta)
+        # 1 - cos 2delta = 2 sin^2 delta, without cancellation near the axis
+        b1 -= s * S * (c + 1.0 + n * cot)
+        b2 -= s * S * (n + 2.0 * math.sin(delta) ** 2 * cot)
+    det = 2.0 * s * S * (S + c)  # = a11 a22 - a12 a21
+    return b1 * a22 - a12 * b2, a11 * b2 - a21 * b1, det
+
+
+def _axis_delta_slope(s, t, sin_phi, conical):
+    """``delta'(0) = psi'(0) - 1``: ``(t + s (1 - 3S)) / (2 s S)`` (wedge), ``(t + s(1 - 5S))/(4 s S)``."""
+    if conical:
+        return (t + s * (1.0 - 5.0 * sin_phi)) / (4.0 * s * sin_phi)
+    return (t + s * (1.0 - 3.0 * sin_phi)) / (2.0 * s * sin_phi)
+
+
+def _rhs_theta(theta, y, t, sin_phi, conical):
+    """Right-hand side in ``theta``: ``y = (s_hat, delta, F)``.
+
+    ``F'/F = -2 sin 2delta / (cos 2delta + S) = -4 s S sin 2delta / D``.
+    """
+    s, delta, F = y[0], y[1], y[2]
+    if theta == 0.0:
+        # axis: s' = 0, F' = 0 (sin 2delta = 0); for the cone n cot(theta) is 0/0 there
+        return [0.0, _axis_delta_slope(s, t, sin_phi, conical), 0.0]
+    Ns, Nd, det = _numerators(theta, s, delta, t, sin_phi, conical)
+    return [Ns / det, Nd / det, -4.0 * s * sin_phi * math.sin(2.0 * delta) * F / det]
+
+
+def _rhs_tau(tau, y, t, sin_phi, conical):
+    """Right-hand side in the arc length ``tau`` of the curve ``(theta, delta)``: ``y = (theta, s, delta, F)``.
+
+    ``d(theta, s, delta)/dtau = (D, N_s, N_delta) / hypot(D, N_delta)`` is regular where ``D = 0``:
+    it is used for a fully rough wall, whose wall point is exactly the fold ``|delta| = eps``.
+    """
+    theta, s, delta, F = y
+    if theta <= 0.0:
+        det = 2.0 * s * sin_phi * (sin_phi + 1.0)
+        Nd = _axis_delta_slope(s, t, sin_phi, conical) * det
+        Ns = 0.0
+    else:
+        Ns, Nd, det = _numerators(theta, s, delta, t, sin_phi, conical)
+    norm = math.hypot(det, Nd)
+    dF = -4.0 * s * sin_phi * math.sin(2.0 * delta) * F
+    return [det / norm, Ns / norm, Nd / norm, dF / norm]
+
+
+def _fold_event_theta(theta, y, t, sin_phi, conical):
+    return sin_phi + math.cos(2.0 * y[1]) - _FOLD_TOL
+
+
+_fold_event_theta.terminal = True
+_fold_event_theta.direction = -1
+
+
+def _positive_event_theta(theta, y, t, sin_phi, conical):
+    return y[0]
+
+
+_positive_event_theta.terminal = True
+_positive_event_theta.direction = -1
+
+
+def _fold_event_tau(tau, y, t, sin_phi, conical):
+    return sin_phi + math.cos(2.0 * y[2])
+
+
+_fold_event_tau.terminal = True
+_fold_event_tau.direction = -1
+
+
+def _positive_event_tau(tau, y, t, sin_phi, conical):
+    return y[1]
+
+
+_positive_event_tau.terminal = True
+_positive_event_tau.direction = -1
+
+
+def _integrate_theta(t, theta_w, sin_phi, conical, dense=False, rtol=_RTOL):
+    """Integrate ``(s_hat, delta, F)`` from the axis to ``theta_w``; raise :class:`_Fold` on failure."""
+    with np.errstate(under="ignore"):  # scipy's step-size floor underflows near theta = 0
+        sol = solve_ivp(
+            _rhs_theta, (0.0, theta_w), [1.0, 0.0, 1.0], method="DOP853", rtol=rtol,
+            atol=_ATOL * rtol / _RTOL,
+            args=(t, sin_phi, conical), events=(_fold_event_theta, _positive_event_theta),
+            dense_output=dense,
+        )
+    if sol.status == 1:
+        if sol.t_events[0].size:
+            raise _Fold(float(sol.t_events[0][0]), "characteristic")
+        raise _Fold(float(sol.t_events[1][0]), "nonpositive")
+    if sol.status != 0:
+        raise _Fold(float(sol.t[-1]), sol.message)
+    return sol
+
+
+def _integrate_tau_to_fold(t, theta_stop, sin_phi, conical, dense=False, rtol=_RTOL):
+    """Integrate in ``tau`` until the fold ``S + cos 2delta = 0`` or ``theta = theta_stop``.
+
+    Returns ``(sol, folded)``.
+    """
+
+    def stop(tau, y, t_, S_, c_):
+        return y[0] - theta_stop
+
+    stop.terminal = True
+    stop.direction = 1
+    with np.errstate(under="ignore"):
+        sol = solve_ivp(
+            _rhs_tau, (0.0, 10.0), [0.0, 1.0, 0.0, 1.0], method="DOP853", rtol=rtol,
+            atol=_ATOL * rtol / _RTOL,
+            args=(t, sin_phi, conical), events=(_fold_event_tau, _positive_event_tau, stop),
+            dense_output=dense,
+        )
+    if sol.status == 1 and sol.t_events[1].size:
+        raise _Fold(float(sol.y_events[1][0][0]), "nonpositive")
+    if sol.status == 1 and sol.t_events[0].size:
+        return sol, True
+    if sol.status == 1:
+        return sol, False
+    raise _Fold(float(sol.y[0, -1]), sol.message)
+
+
+# --------------------------------------------------------------------------------------------
+# Shooting on t = 1/s0
+# --------------------------------------------------------------------------------------------
+
+
+def _find_root(residual, grid, verify=1e-9):
+    """Smallest ``t = 1/s0 >= 0`` (largest ``s0``) where ``residual`` has a root.
+
+    ``residual(t)`` returns a float or ``None`` where the integration fails.  The scan runs along
+    ``grid`` from ``t = 0`` (weightless limit) upward; across a failed stretch the valid end
+    next to the failure is located by bisection.  Every sign change is refined by ``brentq`` and
+    accepted only if ``|residual| <= verify`` there (a sign change can also be a jump of the
+    residual, as for a fully rough cone, where the fold of the solution disappears).  Without an
+    accepted root on the grid, the extremum closest to zero is refined (two roots may sit between
+    grid points near a fold of the solution branch, e.g. near the critical half-angle of a cone).
+    Returns ``t`` or ``None``.
+    """
+    cache = {}
+
+    def value(t):
+        if t not in cache:
+            cache[t] = residual(t)
+        return cache[t]
+
+    def boundary(t_valid, t_fail, g_ref):
+        """Valid point next to the failure between a valid and a failing t (bisection).
+
+        Stops early at a valid point whose residual has the sign opposite to ``g_ref`` (the last
+        valid residual before the failed stretch): that closes a bracket.
+        """
+        for _ in range(60):
+            mid = 0.5 * (t_valid + t_fail)
+            if mid in (t_valid, t_fail):
+                break
+            g = value(mid)
+            if g is None:
+                t_fail = mid
+            else:
+                t_valid = mid
+                if g_ref is not None and g * g_ref <= 0.0:
+                    break
+        return t_valid
+
+    def refine(ta, tb):
+        """Root in a sign-change bracket, or None (a jump, or a failure inside the bracket)."""
+        try:
+            root = _brent(value, ta, tb)
+        except _Fold:
+            return None
+        g = value(root)
+        return root if g is not None and abs(g) <= verify else None
+
+    points = []  # valid (t, g), in increasing t
+    previous = None
+    for t in grid:
+        t = float(t)
+        g = value(t)
+        if previous is not None:
+            t_prev, g_prev = previous
+            if g_prev is not None and g is None:
+                tb = boundary(t_prev, t, g_prev)
+                points.append((tb, value(tb)))
+            elif g_prev is None and g is not None:
+                last = next((p for p in reversed(points) if p is not None), None)
+                tb = boundary(t, t_prev, None if last is None else last[1])
+                points.append(None)  # a sign change across a failed stretch is no bracket
+                points.append((tb, value(tb)))
+        if g is not None:
+            points.append((t, g))
+        previous = (t, g)
+        # stop at the first accepted root
+        if len(points) >= 2 and points[-2] is not None and points[-1] is not None:
+            (ta, ga), (tb_, gb) = points[-2], points[-1]
+            if ga == 0.0:
+                return ta
+            if ga * gb < 0.0:
+                root = refine(ta, tb_)
+                if root is not None:
+                    return root
+    points = [p for p in points if p is not None]
+    if not points:
+        return None
+    if points[-1][1] == 0.0:
+        return points[-1][0]
+    # no accepted root: refine the extremum nearest to zero
+    sign = 1.0 if points[0][1] < 0.0 else -1.0  # maximise g if it starts negative, else minimise
+    k = int(np.argmax([sign * g for _, g in points]))
+    if k == 0 or sign * points[k][1] > 0.0:
+        return None  # the grid already showed positive values: they belonged to rejected brackets
+    lo = points[k - 1][0]
+    hi = points[k + 1][0] if k + 1 < len(points) else points[k][0] * 10.0
+    lo_u = math.log(max(lo, 1e-9))
+    hi_u = math.log(hi)
+
+    def objective(u):
+        g = value(math.exp(u))
+        return 1e3 if g is None else -sign * g
+
+    res = minimize_scalar(objective, bounds=(lo_u, hi_u), method="bounded",
+                          options={"xatol": 1e-10})
+    t_ext = math.exp(res.x)
+    g_ext = value(t_ext)
+    if g_ext is None or sign * g_ext <= 0.0:
+        return None
+    # bracket between the last valid point before the extremum and the extremum
+    ta = max((p for p in points if p[0] < t_ext), key=lambda p: p[0], default=None)
+    if ta is None or ta[1] * g_ext >= 0.0:
+        return None
+    return refine(ta[0], t_ext)
+
+
+def _brent(value, a, b):
+    def f(t):
+        g = value(t)
+        if g is None:
+            raise _Fold(float("nan"), "failure inside a bracket")
+        return g
+
+    return brentq(f, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
+
+
+# --------------------------------------------------------------------------------------------
+# RadialField
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class RadialField:
+    """Jenike's radial stress field of a converging wedge or cone (passive, discharge state).
+
+    ``p = rho g r s(theta)``, ``psi = psi(theta)`` in polar coordinates about the apex,
+    ``x = r cos(theta)``, ``y = r sin(theta)``, ``theta`` from the upward axis, ``0 <= theta <=
+    theta_w`` (the right wall ``y = x tan(theta_w)``).  Built by :func:`radial_field`; see the module
+    docstring for the ODE system.  By symmetry, the methods taking Cartesian points also accept the
+    mirrored half ``y < 0`` (``s`` even, ``psi`` odd in ``theta``).
+
+    Attributes
+    ----------
+    theta_w, phi, phi_w : float
+        Wall half-angle, internal and wall friction angles (radians).
+    geometry : str
+        ``"wedge"`` (plane strain) or ``"conical"`` (axisymmetric).
+    s_axis : float
+        ``s(0)``.
+    s_wall, psi_wall : float
+        ``s(theta_w)`` and ``psi(theta_w)`` (radians), ``psi_wall`` equal to
+        :func:`granflow.physics.wall_psi` of the wall.
+    wall_stress_ratio : float
+        ``sigma_n / (rho g r)`` on the wall, compression positive:
+        ``s_w (1 + sin(phi) cos 2delta_w)``, ``delta_w = psi_w - theta_w``.
+    arc_cauchy_margin : float
+        ``(pi/4 - phi/2) - max |psi - theta|`` over the arc ``r = R``: positive when the arc is a
+        valid (nowhere characteristic) Cauchy line for the characteristic solver.
+    """
+
+    theta_w: float
+    phi: float
+    phi_w: float
+    geometry: str
+    s_axis: float
+    s_wall: float
+    psi_wall: float
+    wall_stress_ratio: float
+    _solution: object = field(repr=False)
+    _parameter: str = field(repr=False)  # "theta" or "tau" (fully rough wall)
+    _t: float = field(repr=False)
+
+    # ---- scalar properties ----------------------------------------------------------------
+
+    @property
+    def delta_wall(self) -> float:
+        """``psi_wall - theta_w``, the angle from the wall's radial direction to ``s1``."""
+        return self.psi_wall - self.theta_w
+
+    @property
+    def psi_axis_slope(self) -> float:
+        """``psi'(0) = (1 + s0 (1 - sin phi)) / (k s0 sin phi)``, ``k = 2`` (wedge) or 4 (cone)."""
+        k = 4.0 if self.geometry == "conical" else 2.0
+        S = math.sin(self.phi)
+        return (1.0 + self.s_axis * (1.0 - S)) / (k * self.s_axis * S)
+
+    @property
+    def arc_cauchy_margin(self) -> float:
+        theta = np.linspace(0.0, self.theta_w, 2001)
+        delta = np.abs(self.psi(theta) - theta)
+        return float(0.25 * np.pi - 0.5 * self.phi - np.max(delta))
+
+    # ---- fields of theta ------------------------------------------------------------------
+
+    def _check_theta(self, theta):
+        theta = np.asarray(theta, dtype=float)
+        tol = 1e-9 * max(1.0, self.theta_w)
+        if np.any(~np.isfinite(theta)) or np.any(theta < -tol) or np.any(theta > self.theta_w + tol):
+            raise ValueError(
+                f"theta must lie in [0, theta_w] = [0, {math.degrees(self.theta_w):.6g}] degrees"
+            )
+        return np.clip(theta, 0.0, self.theta_w)
+
+    def _state(self, theta):
+        """``(s_hat, delta, F)`` at the (checked) angles ``theta``, an array of shape (3,) + theta.shape."""
+        theta = np.asarray(theta, dtype=float)
+        flat = theta.ravel()
+        if self._parameter == "theta":
+            y = self._solution.sol(flat)
+        else:
+            y = self._solution.sol(self._tau_of_theta(flat))[1:]
+        return y.reshape((3,) + theta.shape)
+
+    def _tau_of_theta(self, theta):
+        """Invert the monotone ``theta(tau)`` of the fully-rough solution by bisection."""
+        sol = self._solution
+        tau_nodes = sol.t
+        theta_nodes = np.maximum.accumulate(sol.y[0])
+        idx = np.clip(np.searchsorted(theta_nodes, theta), 1, tau_nodes.size - 1)
+        lo = tau_nodes[idx - 1].copy()
+        hi = tau_nodes[idx].copy()
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            below = sol.sol(mid)[0] < theta
+            lo = np.where(below, mid, lo)
+            hi = np.where(below, hi, mid)
+        return 0.5 * (lo + hi)
+
+    def s(self, theta):
+        """Dimensionless pressure ``s = p / (rho g r)`` at the polar angles ``theta`` in [0, theta_w]."""
+        theta = self._check_theta(theta)
+        return _as_output(self._state(theta)[0] / self._t)
+
+    def psi(self, theta):
+        """``psi(theta)`` (radians) at the polar angles ``theta`` in [0, theta_w]."""
+        theta = self._check_theta(theta)
+        return _as_output(self._state(theta)[1] + theta)
+
+    def F(self, theta):
+        """Velocity profile ``F(theta)`` of the wedge, ``u_r = -F(theta)/r``, ``F(0) = 1``.
+
+        ``F'/F = -2 sin(2 delta) / (cos(2 delta) + sin(phi))``, ``delta = psi - theta``: the
+        double-shearing condition that the velocity change along each stress characteristic be
+        parallel to the other family (physics.md section 4, with ``u . grad psi = 0`` here).
+        """
+        self._require_wedge()
+        theta = self._check_theta(theta)
+        return _as_output(self._state(theta)[2])
+
+    def profile(self, n=91):
+        """``(theta, s, psi)`` at ``n`` equally spaced angles from the axis to the wall."""
+        n = int(n)
+        if n < 2:
+            raise ParameterError("n", f"need at least 2 points, got {n}")
+        theta = np.linspace(0.0, self.theta_w, n)
+        y = self._state(theta)
+        return theta, y[0] / self._t, y[1] + theta
+
+    # ---- Cartesian fields -----------------------------------------------------------------
+
+    def _polar(self, x, y):
+        x = np.asarray(x, dtype=float)
+        y = np.asarray(y, dtype=float)
+        x, y = np.broadcast_arrays(x, y)
+        r = np.hypot(x, y)
+        theta = np.arctan2(y, x)
+        sign = np.where(theta < 0.0, -1.0, 1.0)
+        return r, theta, sign, self._check_theta(np.abs(theta))
+
+    def p_psi_at(self, x, y, unit_weight):
+        """``(p, psi)`` of the radial field at the Cartesian points ``(x, y)``.
+
+        ``p = rho g r s(theta)``, ``r = hypot(x, y)``, ``theta = arctan2(y, x)``; the points must lie
+        inside the hopper, ``|theta| <= theta_w`` (``y < 0`` uses the mirror image:
+        ``psi(-theta) = -psi(theta)``).
+
+        Parameters
+        ----------
+        x, y : array_like
+            Coordinates (m) relative to the apex.
+        unit_weight : float
+            ``rho g >= 0`` (N/m^3).
+
+        Returns
+        -------
+        p, psi : float or ndarray
+            Pressure (Pa, compression positive) and ``psi`` (radians).
+        """
+        w = float(_check_unit_weight(unit_weight))
+        r, _, sign, theta = self._polar(x, y)
+        state = self._state(theta)
+        p = w * r * state[0] / self._t
+        psi = sign * (state[1] + theta)
+        return _as_output(p), _as_output(psi)
+
+    def velocity_at(self, x, y, scale=1.0):
+        """Cartesian velocity ``(u, v)`` of the radial flow ``u_r = -scale F(theta) / r``, ``u_theta = 0``.
+
+        ``u = u_r cos(theta)`` (vertical, x) and ``v = u_r sin(theta)`` (horizontal, y).  The field
+        is divergence free (``d(r u_r)/dr = 0``) and tangent to the walls.  ``scale`` multiplies the
+        field (``u_r = -scale / r`` on the axis); the volume flux per unit depth into the apex through
+        the whole symmetric wedge is ``Q = 2 scale int_0^theta_w F(theta) dtheta``.  Wedge only.
+
+        Parameters
+        ----------
+        x, y : array_like
+            Coordinates (m) relative to the apex, inside the hopper (``|theta| <= theta_w``, ``r > 0``).
+        scale : float
+            Multiplier of the field (m^2/s).
+
+        Returns
+        -------
+        u, v : float or ndarray
+            Vertical and horizontal velocity components (m/s).
+        """
+        self._require_wedge()
+        r, theta_signed, _, theta = self._polar(x, y)
+        if np.any(r <= 0.0):
+            raise ValueError("the radial velocity field is singular at the apex r = 0")
+        u_r = -float(scale) * self._state(theta)[2] / r
+        return _as_output(u_r * np.cos(theta_signed)), _as_output(u_r * np.sin(theta_signed))
+
+    def _require_wedge(self):
+        if self.geometry != "wedge":
+            raise ParameterError("geometry", "radial velocity field is implemented for the wedge")
+
+    def __repr__(self):
+        return (
+            f"RadialField(geometry={self.geometry!r}, theta_w={math.degrees(self.theta_w):.6g} deg, "
+            f"phi={math.degrees(self.phi):.6g} deg, phi_w={math.degrees(self.phi_w):.6g} deg, "
+            f"s_axis={self.s_axis:.10g}, s_wall={self.s_wall:.10g}, "
+            f"psi_wall={math.degrees(self.psi_wall):.10g} deg, "
+            f"wall_stress_ratio={self.wall_stress_ratio:.10g})"
+        )
+
+
+def _validate_radial(theta_w, phi, phi_w, geometry):
+    try:
+        geometry_key = _GEOMETRIES[str(geometry).lower()]
+    except KeyError:
+        raise ParameterError("geometry", f"unknown geometry {geometry!r}; use 'wedge' or 'conical'") from None
+    theta_w = float(theta_w)
+    if not (np.isfinite(theta_w) and 0.0 < theta_w < _HALF_PI):
+        raise ParameterError("theta_w", f"wall half-angle must lie in (0, 90) degrees, got {_deg_text(theta_w)}")
+    phi = float(_check_phi(float(phi)))
+    phi_w = float(phi_w)
+    if not (np.isfinite(phi_w) and 0.0 <= phi_w < _HALF_PI):
+        raise ParameterError("phi_w", f"wall friction must lie in [0, 90) degrees, got {_deg_text(phi_w)}")
+    return theta_w, phi, phi_w, geometry_key
+
+
+def _no_solution(theta_w, phi, phi_w, geometry, psi_w):
+    extra = " (above the critical cone half-angle?)" if geometry == "conical" else ""
+    return NoSolutionError(
+        "theta_w",
+        f"no radial stress field for theta_w = {math.degrees(theta_w):.6g} deg, "
+        f"phi = {math.degrees(phi):.6g} deg, phi_w = {math.degrees(phi_w):.6g} deg ({geometry}): "
+        f"psi(theta_w) reaches the wall value {math.degrees(psi_w):.6g} deg for no s(0) > 0{extra}",
+    )
+
+
+def _residual_function(theta_w, phi, phi_w, geometry, rtol=_RTOL):
+    """Shooting residual ``t -> psi(theta_w) - psi_w`` (``None`` where the integration fails).
+
+    For a fully rough wall (``phi_w >= phi``: ``psi_w = theta_w + eps``, the wall point is the fold
+    ``D = 0`` itself) the residual is ``theta_w - theta_fold``, the shooting placing the fold on the
+    wall.  Returns ``(residual, psi_w, rough)``.
+    """
+    conical = geometry == "conical"
+    sin_phi = math.sin(phi)
+    psi_w = float(wall_psi(theta_w + _HALF_PI, phi, phi_w, PASSIVE, psi_ref=theta_w))
+    rough = phi_w >= phi
+
+    if not rough:
+        def residual(t):
+            try:
+                sol = _integrate_theta(t, theta_w, sin_phi, conical, rtol=rtol)
+            except _Fold:
+                return None
+            return float(sol.y[1, -1]) + theta_w - psi_w
+    else:
+        theta_stop = min(_HALF_PI, theta_w + 0.5)
+
+        def residual(t):
+            try:
+                sol, folded = _integrate_tau_to_fold(t, theta_stop, sin_phi, conical, rtol=rtol)
+            except _Fold:
+                return None
+            theta_end = float(sol.y_events[0][0][0]) if folded else theta_stop
+            return theta_w - theta_end
+
+    return residual, psi_w, rough
+
+
+def _shoot(theta_w, phi, phi_w, geometry):
+    """Return ``(t, parameter, psi_w)`` of the radial field, ``t = 1/s(0)``, or raise NoSolutionError.
+
+    The scan for a bracket integrates at ``rtol = 1e-10`` (:data:`_SCAN_RTOL`); the root is then
+    polished with the full-accuracy residual (``rtol = 1e-12``), falling back to a full-accuracy
+    scan if the polish fails.
+    """
+    coarse, psi_w, rough = _residual_function(theta_w, phi, phi_w, geometry, rtol=_SCAN_RTOL)
+    grid = _t_grid(theta_w)
+    t = _find_root(coarse, grid, verify=1e-7)
+    if t is None or t <= 0.0:
+        raise _no_solution(theta_w, phi, phi_w, geometry, psi_w)
+    fine, _, _ = _residual_function(theta_w, phi, phi_w, geometry)
+    polished = _polish(fine, t)
+    if polished is None:
+        polished = _find_root(fine, grid)
+        if polished is None or polished <= 0.0:
+            raise _no_solution(theta_w, phi, phi_w, geometry, psi_w)
+    return polished, ("tau" if rough else "theta"), psi_w
+
+
+def _polish(residual, t0, verify=1e-9):
+    """Root of ``residual`` near the approximate root ``t0`` (relative brackets growing from 1e-8)."""
+    g0 = residual(t0)
+    if g0 is None:
+        return None
+    if g0 == 0.0:
+        return t0
+    step = 1e-8
+    while step < 1e-2:
+        for a, b in ((t0 * (1.0 - step), t0), (t0, t0 * (1.0 + step))):
+            ga = residual(a) if a != t0 else g0
+            gb = residual(b) if b != t0 else g0
+            if ga is not None and gb is not None and ga * gb <= 0.0:
+                try:
+                    root = _brent(lambda t: residual(t), a, b)
+                except (_Fold, ValueError):
+                    return None
+                g = residual(root)
+                return root if g is not None and abs(g) <= verify else None
+        step *= 10.0
+    return None
+
+
+def radial_field(theta_w, phi, phi_w, geometry="wedge"):
+    """Jenike's radial stress field of a converging wedge or cone in the discharge (passive) state.
+
+    Solves the ODE system of the module docstring from the axis (``psi = 0``, ``s' = 0``) to the
+    wall, shooting on ``s0 = s(0) > 0`` until ``psi(theta_w) = psi_w`` with ``psi_w`` from
+    :func:`granflow.physics.wall_psi` for the right wall (outward normal at ``theta_w + pi/2``):
+    ``psi_w = theta_w + (omega + phi_w)/2``, ``sin(omega) = sin(phi_w)/sin(phi)``.  The
+    integration uses ``solve_ivp`` (DOP853, ``rtol = 1e-12``, ``atol = 1e-14``); the root, located
+    by scanning ``s0`` on a log grid from ``s0 = infinity`` down and refined with ``brentq``, is the
+    one with the largest ``s0`` (the branch that continues from small half-angles).
+
+    For a fully rough wall (``phi_w >= phi``, so ``psi_w = theta_w + eps``) the wall is an alpha
+    characteristic and the wall point is exactly the singular point ``D = 0`` of the system; the
+    solution is then integrated in the arc length of the curve ``(theta, delta)`` and the shooting
+    places the fold at ``theta_w``.
+
+    Parameters
+    ----------
+    theta_w : float
+        Wall half-angle from the vertical (radians), in (0, pi/2).
+    phi : float
+        Angle of internal friction (radians), in (0, pi/2).
+    phi_w : float
+        Wall friction angle (radians), in [0, pi/2); ``phi_w >= phi`` is a fully rough wall.
+    geometry : {"wedge", "conical"}
+        Plane-strain wedge or axisymmetric cone (Haar-von Karman, ``sigma_hoop = -p (1 + sin phi)``).
+
+    Returns
+    -------
+    RadialField
+
+    Raises
+    ------
+    ParameterError
+        For parameters outside their ranges.
+    NoSolutionError
+        When no radial field exists (e.g. a cone above its critical half-angle).
+    CharacteristicCurveError
+        If the final integration meets ``D = 2 s sin(phi) (sin(phi) + cos 2delta) = 0`` (the radial
+        direction becomes characteristic) before the wall.
+    """
+    theta_w, phi, phi_w, geometry = _validate_radial(theta_w, phi, phi_w, geometry)
+    return _build(theta_w, phi, phi_w, geometry, _shoot(theta_w, phi, phi_w, geometry))
+
+
+def _build(theta_w, phi, phi_w, geometry, shot):
+    t, parameter, psi_w = shot
+    conical = geometry == "conical"
+    sin_phi = math.sin(phi)
+    if parameter == "theta":
+        try:
+            sol = _integrate_theta(t, theta_w, sin_phi, conical, dense=True)
+        except _Fold as fold:
+            raise CharacteristicCurveError(
+                "radial field: the radial direction became a characteristic (psi - theta = pi/4 + "
+                f"phi/2, determinant 0) at theta = {math.degrees(fold.theta):.6g} deg before the wall "
+                f"theta_w = {math.degrees(theta_w):.6g} deg",
+                where="radial field",
+            ) from None
+        s_hat_wall, delta_wall = float(sol.y[0, -1]), float(sol.y[1, -1])
+    else:
+        sol, folded = _integrate_tau_to_fold(t, min(_HALF_PI, theta_w + 0.5), sin_phi, conical, dense=True)
+        if not folded:
+            raise CharacteristicCurveError("radial field: fully rough wall solution lost", where="radial field")
+        s_hat_wall = float(sol.y_events[0][0][1])
+        delta_wall = float(sol.y_events[0][0][2])
+    s_axis = 1.0 / t
+    s_wall = s_hat_wall / t
+    psi_wall = delta_wall + theta_w
+    # sigma_n on the wall plane (normal at theta_w + pi/2): -(-p + q cos(2 psi - 2 eta)) = p (1 + S cos 2delta)
+    ratio = s_wall * (1.0 + sin_phi * math.cos(2.0 * delta_wall))
+    if abs(psi_wall - psi_w) > 1e-8:
+        raise CharacteristicCurveError(
+            f"radial field: shooting missed the wall condition by {psi_wall - psi_w:.3g} rad",
+            where="radial field",
+        )
+    return RadialField(
+        theta_w=theta_w, phi=phi, phi_w=phi_w, geometry=geometry, s_axis=s_axis, s_wall=s_wall,
+        psi_wall=psi_wall, wall_stress_ratio=ratio, _solution=sol, _parameter=parameter, _t=t,
+    )
+
+
+def _radial_field_exists(theta_w, phi, phi_w, geometry):
+    try:
+        _shoot(theta_w, phi, phi_w, geometry)
+    except NoSolutionError:
+        return False
+    return True
+
+
+def _max_residual(theta_w, phi, phi_w, geometry):
+    """``sup over s0`` of the shooting residual: the radial field exists iff it is positive.
+
+    The residual is negative in the weightless limit ``s0 -> infinity``, so a root exists exactly
+    when the residual rises above zero somewhere; the supremum is continuous in ``theta_w``.
+    """
+    # rtol 1e-10: G is then accurate to ~1e-10 rad, ample for the half-angle and twice as fast
+    residual, _, _ = _residual_function(theta_w, phi, phi_w, geometry, rtol=1e-10)
+    top = max(3.0, math.log10(10.0 / theta_w))
+    grid = np.logspace(-3.0, top, int(round(3 * (top + 3.0))) + 1)
+    values = np.array([-np.inf if (g := residual(float(t))) is None else g for t in grid])
+    k = int(np.argmax(values))
+    lo, hi = math.log(grid[max(k - 1, 0)]), math.log(grid[min(k + 1, grid.size - 1)])
+
+    def objective(u):
+        g = residual(math.exp(u))
+        return 1e3 if g is None else -g  # finite: the bounded search does arithmetic with it
+
+    res = minimize_scalar(objective, bounds=(lo, hi), method="bounded", options={"xatol": 1e-5})
+    return max(float(values[k]), -float(res.fun))
+
+
+def _rough_conical_limit(phi, tol):
+    """Critical half-angle of a fully rough cone: the supremum over ``s0`` of the fold angle.
+
+    With ``psi_w = theta_w + eps`` the shooting places the fold ``|delta| = eps`` on the wall, so the
+    field exists exactly for the half-angles that the fold angle ``theta_fold(s0)`` takes.  Its
+    supremum is usually reached where the fold first appears (the solution curve touching a
+    singular point ``D = N_delta = 0``), found by bisection between a folding and a non-folding
+    ``s0``.
+    """
+    sin_phi = math.sin(phi)
+
+    def fold_angle(t):
+        try:
+            sol, folded = _integrate_tau_to_fold(t, _HALF_PI, sin_phi, True, rtol=1e-10)
+        except _Fold:
+            return None
+        return float(sol.y_events[0][0][0]) if folded else None
+
+    grid = np.logspace(-3.0, 5.0, 33)
+    values = [fold_angle(float(t)) for t in grid]
+    folded = [i for i, v in enumerate(values) if v is not None]
+    if not folded:
+        raise NoSolutionError("theta_w", f"no fully rough conical radial field for phi = {_deg_text(phi)}")
+    k = max(folded, key=lambda i: values[i])
+    if k > 0 and values[k - 1] is None:
+        t_none, t_fold, best = float(grid[k - 1]), float(grid[k]), values[k]
+        for _ in range(80):
+            mid = math.sqrt(t_none * t_fold)
+            v = fold_angle(mid)
+            if v is None:
+                t_none = mid
+            else:
+                t_fold, converged = mid, abs(v - best) <= tol
+                best = max(best, v)
+                if converged and t_fold / t_none - 1.0 < 1e-12:
+                    break
+        return best
+    lo = math.log(grid[max(k - 1, 0)])
+    hi = math.log(grid[min(k + 1, grid.size - 1)])
+
+    def objective(u):
+        v = fold_angle(math.exp(u))
+        return 0.0 if v is None else -v
+
+    res = minimize_scalar(objective, bounds=(lo, hi), method="bounded", options={"xatol": 1e-8})
+    return max(values[k], -float(res.fun))
+
+
+def conical_critical_half_angle(phi, phi_w, tol=1e-8):
+    """Largest cone half-angle ``theta_w`` for which the conical radial field exists.
+
+    Jenike's mass-flow limit of a conical hopper in this model (Haar-von Karman hoop stress),
+    defined as the largest ``theta_w`` for which :func:`radial_field` finds a field: the answer is
+    checked against it (``radial_field(theta_c - tol)`` exists, ``radial_field(theta_c + tol)``
+    raises :class:`~granflow.errors.NoSolutionError`).
+
+    The shooting residual ``psi(theta_w) - psi_w`` is negative for ``s0 -> infinity``.  Typically the
+    solution branch folds at the limit (two roots in ``s0`` merge and disappear), and the limit is the
+    root of the continuous supremum ``G(theta_w)`` of the residual over ``s0``, found with ``brentq``.
+    For a fully rough wall the limit is the supremum of the angle at which the solution folds
+    (``|psi - theta| = eps``).  When the check fails (walls close to fully rough, where the branch
+    ends at a singular point of the ODE instead), the limit is found by plain bisection on existence.
+
+    Parameters
+    ----------
+    phi, phi_w : float
+        Internal and wall friction angles (radians).
+    tol : float
+        Absolute tolerance on the half-angle (radians), at least 1e-9.
+
+    Returns
+    -------
+    float
+        The critical half-angle (radians); ``pi/2`` if the field exists up to 90 degrees (less 1e-6 rad).
+
+    Raises
+    ------
+    NoSolutionError
+        If no conical radial field exists even at ``theta_w = 0.01`` rad.
+    """
+    _, phi, phi_w, _ = _validate_radial(0.1, phi, phi_w, "conical")
+    tol = max(float(tol), 1e-9)
+    lo, hi = 1e-2, _HALF_PI - 1e-6
+
+    existence = {}
+
+    def exists(theta_w):
+        if theta_w not in existence:
+            existence[theta_w] = _radial_field_exists(theta_w, phi, phi_w, "conical")
+        return existence[theta_w]
+
+    estimate = None
+    try:
+        if phi_w >= phi:
+            estimate = _rough_conical_limit(phi, tol)
+        else:
+            G = functools.lru_cache(maxsize=None)(
+                lambda theta_w: _max_residual(theta_w, phi, phi_w, "conical")
+            )
+            if G(lo) > 0.0 and G(hi) <= 0.0:
+                with np.errstate(under="ignore"):
+                    estimate = float(brentq(G, lo, hi, xtol=0.1 * tol))
+    except NoSolutionError:
+        estimate = None
+    if estimate is not None and lo + tol < estimate < hi - tol:
+        if exists(estimate - tol) and not exists(estimate + tol):
+            return estimate
+    # fall back: bisection on existence
+    if not exists(lo):
+        raise NoSolutionError("theta_w", f"no conical radial field even at theta_w = {_deg_text(lo)}")
+    if exists(hi):
+        return _HALF_PI
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if exists(mid):
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)

@@ -1,0 +1,234 @@
+"""Physics layer: the cohesionless Coulomb material in plane strain, with no knowledge of any mesh.
+
+Every function here is vectorised (NumPy broadcasting) and follows the reference paper's
+conventions (``../shared/physics.md`` section 1):
+
+* ``x`` vertical upward, ``y`` horizontal, gravity along ``-x``;
+* stresses tension positive, ``sxx = -p + q cos 2psi``, ``syy = -p - q cos 2psi``,
+  ``sxy = q sin 2psi`` (eq. 3), ``q = p sin(phi)`` (eq. 5);
+* ``psi`` is the angle from the x axis to the direction of the algebraically largest (least
+  compressive) principal stress ``s1``;
+* ``eps = pi/4 + phi/2``; the alpha characteristic has direction angle ``psi - eps`` (eq. 6),
+  the beta characteristic ``psi + eps`` (eq. 7).
+
+The compatibility relations (eqs. 8-9) are written
+
+    alpha:  dp + 2 p tan(phi) dpsi = S_alpha ds,   S_alpha = -(rho g / cos phi) sin(psi + eps)
+    beta:   dp - 2 p tan(phi) dpsi = S_beta  ds,   S_beta  = +(rho g / cos phi) sin(psi - eps)
+
+with ``ds`` the arc length along ``(cos chi, sin chi)``, ``chi`` the characteristic's direction
+angle.  The source terms live in :class:`CoulombLaw` so that the numerics never hard-code them
+(axisymmetry will add its hoop-stress term there).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParameterError
+
+PASSIVE = "passive"
+ACTIVE = "active"
+_STATE_ALIASES = {"passive": PASSIVE, "discharge": PASSIVE, "active": ACTIVE, "filling": ACTIVE}
+
+
+def normalise_state(state: str) -> str:
+    """Return ``"passive"`` or ``"active"`` for the accepted spellings of a stress state.
+
+    ``discharge`` is the passive state (converging flow, horizontal compression dominant) and
+    ``filling`` the active one.
+    """
+    try:
+        return _STATE_ALIASES[str(state).lower()]
+    except KeyError:
+        raise ParameterError(
+            "state", f"unknown stress state {state!r}; use discharge (passive) or filling (active)"
+        ) from None
+
+
+def eps_angle(phi):
+    """Angle between ``s1`` and either characteristic, ``eps = pi/4 + phi/2`` (radians)."""
+    return 0.25 * np.pi + 0.5 * np.asarray(phi)
+
+
+def characteristic_angles(psi, phi):
+    """Direction angles ``(chi_alpha, chi_beta) = (psi - eps, psi + eps)`` (eqs. 6-7)."""
+    e = eps_angle(phi)
+    return psi - e, psi + e
+
+
+def stress_from_p_psi(p, psi, phi):
+    """Cartesian stress components (tension positive) of a yielding state, eqs. (3) and (5).
+
+    Returns
+    -------
+    sxx, syy, sxy : ndarray
+    """
+    q = p * np.sin(phi)
+    c, s = np.cos(2.0 * psi), np.sin(2.0 * psi)
+    return -p + q * c, -p - q * c, q * s
+
+
+def p_psi_from_stress(sxx, syy, sxy):
+    """Invert eq. (3): mean pressure ``p``, radius ``q`` and ``psi`` in ``[0, pi)``.
+
+    ``psi`` is the direction of the algebraically largest principal stress.  The state need
+    not be at yield; the mobilised friction is ``asin(q / p)``.
+    """
+    half_diff = 0.5 * (np.asarray(sxx) - np.asarray(syy))
+    p = -0.5 * (np.asarray(sxx) + np.asarray(syy))
+    q = np.hypot(half_diff, sxy)
+    psi = np.mod(0.5 * np.arctan2(sxy, half_diff), np.pi)
+    return p, q, psi
+
+
+def traction(p, psi, normal_angle, phi):
+    """Normal and shear traction on a plane whose normal makes ``normal_angle`` with x.
+
+    Eqs. (13)-(14) with (3) and (5): ``sigma_nn = -p + q cos(2 psi - 2 eta)`` (tension
+    positive) and ``sigma_nt = q sin(2 psi - 2 eta)``, the component along
+    ``t = (-sin eta, cos eta)`` of the traction ``sigma . n``.
+    """
+    q = p * np.sin(phi)
+    d = 2.0 * (psi - normal_angle)
+    return -p + q * np.cos(d), q * np.sin(d)
+
+
+def jump_residuals(p_plus, psi_plus, p_minus, psi_minus, eta, phi):
+    """Residuals of the traction continuity conditions across a discontinuity, eqs. (15)-(16).
+
+    Both vanish when the normal and shear tractions on the line of normal angle ``eta`` are the
+    same on the two sides.
+    """
+    s = np.sin(phi)
+    r_normal = p_plus * (-1.0 + s * np.cos(2 * psi_plus - 2 * eta)) - p_minus * (
+        -1.0 + s * np.cos(2 * psi_minus - 2 * eta)
+    )
+    r_shear = p_plus * np.sin(2 * psi_plus - 2 * eta) - p_minus * np.sin(2 * psi_minus - 2 * eta)
+    return r_normal, r_shear
+
+
+def effective_wall_friction(phi, phi_w):
+    """Wall friction angle that the material can mobilise: ``min(phi_w, phi)``.
+
+    A wall rougher than the material (``phi_w >= phi``) is *fully rough*: the material shears
+    inside itself along the wall instead of slipping on it.
+    """
+    return np.minimum(phi_w, phi)
+
+
+def wall_psi(outward_normal_angle, phi, phi_w, state, psi_ref=0.0):
+    """``psi`` on a straight wall with Coulomb friction, for either stress state.
+
+    The wall's friction on the material acts **up** the wall (it resists downward slip):
+    ``tau_up = sigma_n tan(phi_w)`` with ``sigma_n`` compression positive.  Writing
+    ``delta = 2 (psi - eta)`` (``eta`` the outward normal of the material, i.e. pointing into
+    the wall) the condition is ``s_t sin(phi) sin(delta) = (1 - sin(phi) cos(delta)) tan(phi_w)``
+    with ``s_t = +1`` when ``t = (-sin eta, cos eta)`` points up the wall.  With
+    ``sin(omega) = sin(phi_w)/sin(phi)`` its two roots are
+
+        passive:  delta = s_t (pi - omega - phi_w)     (s1 close to the wall: high wall pressure)
+        active:   delta = s_t (omega - phi_w)
+
+    For the right wall of a hopper, ``y = x tan(theta_w)``, this is the physics notes'
+    ``psi_w = theta_w + (omega + phi_w)/2`` (passive) and
+    ``theta_w + pi/2 - (omega - phi_w)/2`` (active).  ``phi_w >= phi`` is a fully rough wall:
+    ``phi_w`` is replaced by ``phi`` (``omega = pi/2``) and both states give the same
+    ``psi``, for which the wall is an alpha or beta characteristic.
+
+    Parameters
+    ----------
+    outward_normal_angle : float or ndarray
+        Angle from x of the wall normal pointing out of the material (radians).  The wall may not
+        be horizontal (``sin(eta) != 0``): "up the wall" must exist.
+    phi, phi_w : float
+        Internal and wall friction angles (radians), ``phi_w >= 0``.
+    state : str
+        ``passive``/``discharge`` or ``active``/``filling``.
+    psi_ref : float
+        The result is returned modulo pi as the value nearest to ``psi_ref``, so that it joins a
+        continuous interior field.
+    """
+    state = normalise_state(state)
+    eta = np.asarray(outward_normal_angle, dtype=float)
+    sin_eta = np.sin(eta)
+    if np.any(np.abs(sin_eta) < 1e-12):
+        raise ParameterError("wall angle", "a horizontal wall has no up-slope direction for friction")
+    s_t = np.where(-sin_eta > 0.0, 1.0, -1.0)
+    phi_eff = effective_wall_friction(phi, phi_w)
+    omega = np.arcsin(np.clip(np.sin(phi_eff) / np.sin(phi), -1.0, 1.0))
+    if state == PASSIVE:
+        delta = s_t * (np.pi - omega - phi_eff)
+    else:
+        delta = s_t * (omega - phi_eff)
+    psi = eta + 0.5 * delta
+    return nearest_mod_pi(psi, psi_ref)
+
+
+def axis_psi(state, psi_ref=0.0):
+    """``psi`` on a vertical symmetry axis (``sxy = 0``): 0 in the passive, pi/2 in the active state."""
+    value = 0.0 if normalise_state(state) == PASSIVE else 0.5 * np.pi
+    return float(nearest_mod_pi(value, psi_ref))
+
+
+def nearest_mod_pi(psi, psi_ref):
+    """The representative of ``psi`` modulo pi nearest to ``psi_ref``."""
+    return psi - np.pi * np.round((psi - psi_ref) / np.pi)
+
+
+def wall_tractions(p, psi, outward_normal_angle, phi):
+    """Compression-positive normal stress and up-wall shear stress that a wall carries.
+
+    Returns ``(sigma_n, tau)``: ``sigma_n = -sigma_nn`` on the wall plane and ``tau`` the
+    component, along the up-wall tangent, of the traction the wall exerts on the material
+    (positive when the wall's friction acts up the wall, resisting downward slip).
+    """
+    eta = np.asarray(outward_normal_angle, dtype=float)
+    sigma_nn, sigma_nt = traction(p, psi, eta, phi)
+    s_t = np.where(-np.sin(eta) > 0.0, 1.0, -1.0)
+    # The traction on the material's face with outward normal n is sigma.n; its component along
+    # t is sigma_nt, and t = s_t * (up-wall tangent).
+    return -sigma_nn, s_t * sigma_nt
+
+
+@dataclass(frozen=True)
+class CoulombLaw:
+    """A cohesionless Coulomb material at yield, with gravity along ``-x``.
+
+    Parameters
+    ----------
+    phi : float
+        Angle of internal friction (radians), in (0, pi/2).
+    unit_weight : float
+        ``rho g`` (N/m^3), >= 0.
+
+    The source terms of the compatibility relations are the only place where the body force
+    enters the numerics; :mod:`granflow.unitprocess` calls them with chord-averaged values.
+    """
+
+    phi: float
+    unit_weight: float
+
+    def __post_init__(self):
+        if not (0.0 < self.phi < 0.5 * np.pi):
+            raise ParameterError("phi", f"must lie in (0, 90) degrees, got {np.degrees(self.phi):.6g}")
+        if not (self.unit_weight >= 0.0) or not np.isfinite(self.unit_weight):
+            raise ParameterError("density", f"unit weight rho*g must be >= 0, got {self.unit_weight!r}")
+
+    @property
+    def eps(self) -> float:
+        return float(eps_angle(self.phi))
+
+    @property
+    def tan_phi(self) -> float:
+        return float(np.tan(self.phi))
+
+    def alpha_source(self, x, y, p, psi):
+        """``S_alpha`` in ``dp + 2 p tan(phi) dpsi = S_alpha ds`` along alpha (eq. 8)."""
+        return -(self.unit_weight / np.cos(self.phi)) * np.sin(psi + self.eps)
+
+    def beta_source(self, x, y, p, psi):
+        """``S_beta`` in ``dp - 2 p tan(phi) dpsi = S_beta ds`` along beta (eq. 9)."""
+        return (self.unit_weight / np.cos(self.phi)) * np.sin(psi - self.eps)

@@ -1,0 +1,140 @@
+"""Results of a hopper run, and the results folder they are saved to and loaded from.
+
+A results folder holds
+
+* ``summary.json`` -- inputs, version, status, node and region counts, run time and the key
+  results (written last: its presence marks a complete folder);
+* ``wall.csv`` -- the wall from the top corner down to the outlet;
+* ``field.npz`` -- every node of every region.
+
+The folder is written whole or not at all: everything goes to a temporary sibling folder that
+replaces the target only when complete.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from dataclasses import field as dataclass_field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import GranflowError, NumericalError, ParameterError
+
+WALL_COLUMNS = ("x", "y", "s", "sigma_n", "tau", "region")
+
+
+@dataclass
+class HopperResult:
+    """The outcome of :func:`granflow.solve_hopper`.
+
+    Attributes
+    ----------
+    status : int
+        0 on success.
+    message : str
+        What was computed, in one line.
+    inputs : dict
+        The effective inputs (``HopperProblem.inputs()``), enough to repeat the run.
+    summary : dict
+        Key results (JSON-serialisable), as written to ``summary.json``.
+    field : dict of ndarray
+        Per node: ``x, y`` (m), ``p`` (Pa), ``psi`` (rad, in [0, pi)), ``region``, the net
+        indices ``alpha_line, beta_line, generation`` and ``below_outlet``; see the README.
+    wall : dict of ndarray
+        Columns of ``wall.csv`` (:data:`WALL_COLUMNS`).
+    """
+
+    status: int
+    message: str
+    inputs: dict
+    summary: dict
+    field: dict = dataclass_field(repr=False)
+    wall: dict = dataclass_field(repr=False)
+
+    def save(self, path) -> Path:
+        """Write the results folder ``path`` atomically (replacing an existing one whole)."""
+        target = Path(path)
+        parent = target.resolve().parent
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+            staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+        except OSError as exc:
+            raise ParameterError("out", f"cannot write the results folder {str(target)!r}: {exc.strerror}") from None
+        try:
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private; results are ordinary files
+            np.savez_compressed(staging / "field.npz", **self.field)
+            _write_csv(staging / "wall.csv", self.wall, WALL_COLUMNS)
+            with open(staging / "summary.json", "w", encoding="utf-8") as fh:
+                json.dump(self.summary, fh, indent=2, allow_nan=False)
+                fh.write("\n")
+            _replace_dir(staging, target)
+        except BaseException:
+            shutil.rmtree(staging, ignore_errors=True)
+            raise
+        return target
+
+
+def _write_csv(path, columns, names):
+    for name in names:
+        if not np.all(np.isfinite(np.asarray(columns[name], dtype=float))):
+            raise NumericalError(f"non-finite value in column {name!r} of {path.name}")
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(names)
+        for row in zip(*(columns[n] for n in names)):
+            writer.writerow([_fmt(v) for v in row])
+
+
+def _fmt(value):
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    return repr(float(value))
+
+
+def _replace_dir(staging: Path, target: Path):
+    if target.exists():
+        if not target.is_dir():
+            raise ParameterError("out", f"{str(target)!r} exists and is not a folder")
+        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.resolve().parent))
+        os.rmdir(old)
+        os.replace(target, old)
+        os.replace(staging, target)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(staging, target)
+
+
+def load(path) -> HopperResult:
+    """Read a results folder written by :meth:`HopperResult.save` back into a result object."""
+    folder = Path(path)
+    summary_file = folder / "summary.json"
+    if not summary_file.is_file():
+        raise GranflowError(f"{str(folder)!r} is not a complete granflow results folder (no summary.json)")
+    with open(summary_file, encoding="utf-8") as fh:
+        summary = json.load(fh)
+    with np.load(folder / "field.npz") as data:
+        field_arrays = {k: data[k] for k in data.files}
+    with open(folder / "wall.csv", newline="", encoding="utf-8") as fh:
+        reader = csv.reader(fh)
+        header = next(reader)
+        rows = [[float(v) for v in r] for r in reader]
+    table = np.array(rows, dtype=float).reshape(-1, len(header))
+    wall = {name: table[:, i] for i, name in enumerate(header)}
+    if "region" in wall:
+        wall["region"] = wall["region"].astype(np.int64)
+    return HopperResult(
+        status=int(summary.get("status", 0)),
+        message=str(summary.get("message", "")),
+        inputs=dict(summary.get("inputs", {})),
+        summary=summary,
+        field=field_arrays,
+        wall=wall,
+    )

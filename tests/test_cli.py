@@ -1,0 +1,131 @@
+"""Tier 4: the command line, in-process and as a subprocess."""
+
+import csv
+import json
+import subprocess
+import sys
+
+import pytest
+
+from granflow import __version__, bench
+from granflow.cli import main
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "granflow", *args], capture_output=True, text=True, cwd=cwd)
+
+
+def test_version_and_help():
+    out = run("--version")
+    assert out.returncode == 0 and __version__ in out.stdout
+    out = run("--help")
+    assert out.returncode == 0
+    for command in ("hopper", "radial", "verify", "bench"):
+        assert command in out.stdout
+    out = run("hopper", "--help")
+    assert "--theta-w" in out.stdout and "deg" in out.stdout
+
+
+def test_default_hopper_as_a_subprocess(tmp_path):
+    out = run("hopper", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    folder = tmp_path / "granflow-results"
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["status"] == 0 and summary["nodes"] > 1000
+    assert summary["inputs"]["theta_w"] == 23.0 and summary["inputs"]["phi_w"] == 11.5
+    with open(folder / "wall.csv") as fh:
+        header = next(csv.reader(fh))
+    assert header == ["x", "y", "s", "sigma_n", "tau", "region"]
+    assert (folder / "field.npz").is_file()
+
+
+def test_hopper_in_process_with_json(tmp_path, capsys):
+    code = main(["hopper", "--top", "radial", "--resolution", "8", "--out", str(tmp_path / "r"), "--json"])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["inputs"]["resolution"] == 8
+
+
+def test_radial_json_and_profile(tmp_path):
+    profile = tmp_path / "profile.csv"
+    out = run("radial", "--theta-w", "23", "--phi", "30", "--phi-w", "11.5", "--json", "--profile", str(profile))
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert set(data) == {"s_axis", "s_wall", "psi_wall_deg", "wall_stress_ratio"}
+    assert data["s_axis"] > 0
+    with open(profile) as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["theta_deg", "s", "psi_deg"]
+    assert float(rows[1][0]) == 0.0 and float(rows[-1][0]) == pytest.approx(23.0)
+    assert float(rows[-1][2]) == pytest.approx(data["psi_wall_deg"])
+
+
+def test_radial_text_output(capsys):
+    assert main(["radial"]) == 0
+    assert "s(0)" in capsys.readouterr().out
+
+
+def test_verify_json(capsys):
+    assert main(["verify", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert {tuple(sorted(r)) for r in rows} == {("case", "computed", "exact", "quantity", "rel_error")}
+    assert len(rows) >= 8
+    for r in rows:
+        assert r["rel_error"] < 1e-3, r
+
+
+@pytest.mark.parametrize(
+    "args, name",
+    [
+        (["--phi", "0"], "phi"),
+        (["--phi", "95"], "phi"),
+        (["--theta-w", "0"], "theta_w"),
+        (["--theta-w", "90"], "theta_w"),
+        (["--phi-w", "-2"], "phi_w"),
+        (["--outlet-width", "2.5"], "outlet_width"),
+        (["--resolution", "1"], "resolution"),
+        (["--density", "-3"], "density"),
+        (["--theta-w", "abc"], "--theta-w"),
+    ],
+)
+def test_bad_parameters_exit_2_with_one_line(args, name, tmp_path):
+    out = run("hopper", *args, "--out", str(tmp_path / "x"))
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and name in lines[0], out.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_numerical_failure_exits_1_with_one_line(tmp_path):
+    out = run("hopper", "--phi-w", "25", "--out", str(tmp_path / "x"))
+    assert out.returncode == 1
+    lines = out.stderr.strip().splitlines()
+    assert lines[-1].startswith("granflow: numerical failure") and "characteristic" in lines[-1]
+    assert not (tmp_path / "x").exists()
+
+
+def test_no_radial_field_is_a_clear_message():
+    out = run("radial", "--theta-w", "89.9", "--phi", "10", "--phi-w", "9.5")
+    assert out.returncode == 2, out.stdout
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_unwritable_output_folder(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    out = run("hopper", "--resolution", "6", "--out", str(blocker / "sub"))
+    assert out.returncode == 2
+    assert "out" in out.stderr
+
+
+def test_benchmark_reports_its_figures(monkeypatch):
+    import granflow.problem
+
+    monkeypatch.setattr(bench, "THROUGHPUT_RESOLUTION", 8)
+    monkeypatch.setattr(granflow.problem, "DEFAULT_RESOLUTION", 4)
+    figures = bench.run_benchmark(repeat=1)
+    assert figures["nodes_per_s"] > 0
+    assert [r["resolution"] for r in figures["hopper_radial"]] == [4, 8, 16, 32]
+    nodes = [r["nodes"] for r in figures["hopper_radial"]]
+    assert all(b > 3 * a for a, b in zip(nodes, nodes[1:]))
+    assert figures["help_seconds"] > 0 and figures["peak_memory_bytes"] > 0

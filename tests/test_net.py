@@ -1,0 +1,65 @@
+"""Tiers 2-3 for the engine: Rankine (Cauchy and Goursat data), Prandtl's fan, failure detection."""
+
+import math
+
+import numpy as np
+import pytest
+
+from granflow import cases, unitprocess
+from granflow.errors import CharacteristicCurveError, ConvergenceError, CrossingCharacteristicsError
+from granflow.net import CauchyData, march
+from granflow.physics import CoulombLaw
+
+
+@pytest.mark.parametrize("state", ["passive", "active"])
+def test_rankine_from_flat_top_to_round_off(state):
+    run = cases.rankine_flat_top(state)
+    # Straight characteristics and p linear in depth: the trapezoidal rule is exact.
+    assert run.max_rel_error < 1e-13
+    assert run.nets[0].node_count == 21 * 22 // 2
+
+
+def test_rankine_from_goursat_data_to_round_off():
+    run = cases.rankine_goursat()
+    assert run.max_rel_error < 1e-13
+    assert run.nets[0].node_count == 13 * 13
+
+
+@pytest.mark.parametrize("phi", [20.0, 30.0, 40.0])
+def test_prandtl_nq_from_the_fan(phi):
+    run = cases.prandtl_fan(phi, fan_intervals=200)
+    assert run.max_rel_error < 1e-4
+
+
+def test_prandtl_fan_converges_at_second_order():
+    errors = [cases.prandtl_fan(30.0, fan_intervals=k).max_rel_error for k in (25, 50, 100)]
+    order = np.polyfit(np.log([25, 50, 100]), np.log(errors), 1)[0]
+    assert order == pytest.approx(-2.0, abs=0.1)
+
+
+def test_characteristic_data_curve_is_reported():
+    law = CoulombLaw(math.radians(30.0), 1.0e4)
+    eps = law.eps
+    s = np.linspace(0.0, 1.0, 11)
+    # a straight line along the alpha direction of psi = 0
+    x, y = s * math.cos(eps), -s * math.sin(eps)
+    with pytest.raises(CharacteristicCurveError, match="characteristic"):
+        CauchyData(law, x, y, np.full_like(s, 1e4), np.zeros_like(s), downstream=(-1.0, 0.0))
+
+
+def test_folding_net_is_reported_with_its_place():
+    law = CoulombLaw(math.radians(30.0), 1.0e4)
+    y = np.linspace(0.0, 1.0, 41)
+    x = np.ones_like(y)
+    data = CauchyData(law, x, y, np.full_like(y, 1e4), 0.35 * np.sin(40 * y), downstream=(-1.0, 0.0))
+    with pytest.raises(CrossingCharacteristicsError, match="cross") as info:
+        march(law, data.orientation, data.row(), name="test region")
+    assert "test region" in str(info.value) and info.value.point is not None
+
+
+def test_corrector_that_does_not_converge_is_reported():
+    law = CoulombLaw(math.radians(30.0), 1.0e4)
+    a = (np.array([0.0]), np.array([0.0]), np.array([1e4]), np.array([0.0]))
+    b = (np.array([0.0]), np.array([0.1]), np.array([1.1e4]), np.array([0.1]))
+    with pytest.raises(ConvergenceError, match="did not converge"):
+        unitprocess.interior_nodes(law, (-1.0, -1.0), a, b, max_iter=1)

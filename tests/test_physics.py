@@ -1,0 +1,167 @@
+"""Tier 1: the physics functions (round trips, tractions, wall and axis conditions, jumps)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from granflow import physics
+from granflow.errors import ParameterError
+
+PHI = math.radians(30.0)
+
+
+def _sigma(p, psi, phi=PHI):
+    sxx, syy, sxy = physics.stress_from_p_psi(p, psi, phi)
+    return np.array([[sxx, sxy], [sxy, syy]])
+
+
+def test_stress_round_trip_and_yield():
+    rng = np.random.default_rng(1)
+    p = rng.uniform(1.0, 1e5, 200)
+    psi = rng.uniform(0.0, math.pi, 200)
+    sxx, syy, sxy = physics.stress_from_p_psi(p, psi, PHI)
+    p2, q2, psi2 = physics.p_psi_from_stress(sxx, syy, sxy)
+    np.testing.assert_allclose(p2, p, rtol=1e-13)
+    np.testing.assert_allclose(q2, p * math.sin(PHI), rtol=1e-12)
+    d = np.angle(np.exp(2j * (psi2 - psi)))  # psi is defined modulo pi
+    assert np.max(np.abs(d)) < 1e-10
+
+
+def test_psi_is_direction_of_least_compressive_stress():
+    p, psi = 100.0, 0.3
+    sigma = _sigma(p, psi)
+    w, v = np.linalg.eigh(sigma)
+    s1_dir = v[:, np.argmax(w)]
+    assert abs(abs(s1_dir @ [math.cos(psi), math.sin(psi)]) - 1.0) < 1e-12
+    assert max(w) == pytest.approx(-p + p * math.sin(PHI))
+
+
+def test_characteristics_make_eps_with_s1():
+    chi_a, chi_b = physics.characteristic_angles(0.2, PHI)
+    assert chi_b - chi_a == pytest.approx(2 * physics.eps_angle(PHI))
+    assert 0.5 * (chi_a + chi_b) == pytest.approx(0.2)
+
+
+@pytest.mark.parametrize("eta", [0.0, 0.4, 1.3, 2.9, -0.7])
+def test_traction_equals_sigma_dot_n(eta):
+    p, psi = 250.0, 0.77
+    sigma = _sigma(p, psi)
+    n = np.array([math.cos(eta), math.sin(eta)])
+    t = np.array([-math.sin(eta), math.cos(eta)])
+    s_nn, s_nt = physics.traction(p, psi, eta, PHI)
+    assert s_nn == pytest.approx(n @ sigma @ n, rel=1e-13)
+    assert s_nt == pytest.approx(t @ sigma @ n, rel=1e-12, abs=1e-12 * p)
+
+
+def _wall_friction_check(eta, phi, phi_w, state):
+    """Traction on the material at a wall with outward normal angle eta, computed from sigma."""
+    psi = float(physics.wall_psi(eta, phi, phi_w, state))
+    sigma = _sigma(1.0, psi, phi)
+    n_out = np.array([math.cos(eta), math.sin(eta)])
+    up = np.array([-math.sin(eta), math.cos(eta)])
+    if up[0] < 0:
+        up = -up
+    traction_on_material = sigma @ n_out
+    sigma_n = -(n_out @ traction_on_material)
+    tau_up = up @ traction_on_material
+    return psi, sigma_n, tau_up
+
+
+@pytest.mark.parametrize("state", ["passive", "active"])
+@pytest.mark.parametrize("theta_w_deg", [5.0, 23.0, 45.0, 70.0])
+@pytest.mark.parametrize("phi_w_deg", [0.0, 11.5, 25.0])
+def test_wall_condition_right_and_left_walls(state, theta_w_deg, phi_w_deg):
+    theta_w, phi_w = math.radians(theta_w_deg), math.radians(phi_w_deg)
+    # right wall y = x tan(theta_w): outward normal points away from the axis, downward
+    psi, sigma_n, tau_up = _wall_friction_check(theta_w + math.pi / 2, PHI, phi_w, state)
+    assert sigma_n > 0
+    assert tau_up == pytest.approx(sigma_n * math.tan(phi_w), rel=1e-12, abs=1e-14)
+    omega = math.asin(math.sin(phi_w) / math.sin(PHI))
+    if state == "passive":
+        expected = theta_w + 0.5 * (omega + phi_w)
+    else:
+        expected = theta_w + 0.5 * math.pi - 0.5 * (omega - phi_w)
+    assert np.angle(np.exp(2j * (psi - expected))) == pytest.approx(0.0, abs=1e-13)
+    # left wall y = -x tan(theta_w): the mirror image, psi -> -psi
+    psi_l, sigma_n_l, tau_up_l = _wall_friction_check(-theta_w - math.pi / 2, PHI, phi_w, state)
+    assert tau_up_l == pytest.approx(sigma_n_l * math.tan(phi_w), rel=1e-12, abs=1e-14)
+    assert np.angle(np.exp(2j * (psi_l + expected))) == pytest.approx(0.0, abs=1e-13)
+
+
+def test_passive_root_has_higher_wall_pressure():
+    eta = math.radians(23.0) + math.pi / 2
+    _, sn_passive, _ = _wall_friction_check(eta, PHI, math.radians(11.5), "passive")
+    _, sn_active, _ = _wall_friction_check(eta, PHI, math.radians(11.5), "active")
+    assert sn_passive > sn_active
+
+
+@pytest.mark.parametrize("phi_w_deg", [30.0, 35.0, 60.0])
+def test_fully_rough_wall(phi_w_deg):
+    theta_w = math.radians(23.0)
+    eta = theta_w + math.pi / 2
+    for state in ("passive", "active"):
+        psi, sigma_n, tau_up = _wall_friction_check(eta, PHI, math.radians(phi_w_deg), state)
+        # friction ratio capped at tan(phi), and the wall is a characteristic (alpha line)
+        assert tau_up == pytest.approx(sigma_n * math.tan(PHI), rel=1e-12)
+        assert np.angle(np.exp(2j * (psi - (theta_w + physics.eps_angle(PHI))))) == pytest.approx(0, abs=1e-12)
+
+
+def test_wall_psi_branch_follows_reference():
+    eta = math.radians(23.0) + math.pi / 2
+    a = physics.wall_psi(eta, PHI, 0.2, "passive", psi_ref=0.0)
+    b = physics.wall_psi(eta, PHI, 0.2, "passive", psi_ref=math.pi)
+    assert b - a == pytest.approx(math.pi)
+    assert abs(a) < math.pi / 2
+
+
+def test_horizontal_wall_is_rejected():
+    with pytest.raises(ParameterError, match="wall angle"):
+        physics.wall_psi(0.0, PHI, 0.1, "passive")
+
+
+def test_axis_condition():
+    assert physics.axis_psi("discharge") == 0.0
+    assert physics.axis_psi("filling") == pytest.approx(math.pi / 2)
+    sxx, syy, sxy = physics.stress_from_p_psi(10.0, physics.axis_psi("active"), PHI)
+    assert abs(sxy) < 1e-14
+    with pytest.raises(ParameterError, match="state"):
+        physics.axis_psi("sideways")
+
+
+def test_jump_conditions_vanish_for_continuous_tractions():
+    # Two different yield states with equal traction on a plane of normal eta: build the second
+    # by reflecting the Mohr circle; check residuals vanish and traction matches.
+    p1, psi1, eta = 100.0, 0.1, 1.2
+    s_nn, s_nt = physics.traction(p1, psi1, eta, PHI)
+    # Solve for the other state on the same yield locus through the same (s_nn, s_nt) point.
+    from scipy.optimize import fsolve
+
+    def f(v):
+        p2, psi2 = v
+        a, b = physics.traction(p2, psi2, eta, PHI)
+        return [a - s_nn, b - s_nt]
+
+    p2, psi2 = fsolve(f, [200.0, psi1 + 0.5], xtol=1e-14)
+    assert abs(p2 - p1) > 1.0
+    r1, r2 = physics.jump_residuals(p1, psi1, p2, psi2, eta, PHI)
+    assert abs(r1) < 1e-9 * p1 and abs(r2) < 1e-9 * p1
+    r1, r2 = physics.jump_residuals(p1, psi1, p2 * 1.01, psi2, eta, PHI)
+    assert abs(r1) > 1e-3 * p1
+
+
+def test_source_terms_match_rankine_gradient():
+    """Along each downstream characteristic of the passive Rankine state, dp/ds = S (psi constant)."""
+    law = physics.CoulombLaw(PHI, 1000.0)
+    eps = law.eps
+    dp_dx = -law.unit_weight / (1 - math.sin(PHI))  # p = (q0 + rho g (H - x))/(1 - sin phi)
+    # ds along (cos chi, sin chi): dp/ds = dp/dx cos(chi)
+    assert law.alpha_source(0, 0, 1.0, 0.0) == pytest.approx(dp_dx * math.cos(-eps))
+    assert law.beta_source(0, 0, 1.0, 0.0) == pytest.approx(dp_dx * math.cos(eps))
+
+
+def test_law_validates_parameters():
+    with pytest.raises(ParameterError, match="phi"):
+        physics.CoulombLaw(0.0, 1.0)
+    with pytest.raises(ParameterError, match="density"):
+        physics.CoulombLaw(0.5, -1.0)
