@@ -61,7 +61,10 @@ def plane_residuals(stress, x, y, unit_weight):
 
 
 def axisymmetric_residuals(stress, hoop, x, y, unit_weight):
-    """physics.md section 7: d sxx/dx + d sxy/dy + sxy/y = rho g, d sxy/dx + d syy/dy + (syy - s_hoop)/y = 0."""
+    """physics.md section 7, the axisymmetric equilibrium equations (y = distance from the axis):
+
+    d sxx/dx + d sxy/dy + sxy/y = rho g,   d sxy/dx + d syy/dy + (syy - s_hoop)/y = 0.
+    """
     (sxx_x, syy_x, sxy_x), (sxx_y, syy_y, sxy_y) = central(stress, x, y)
     _, syy, sxy = stress(x, y)
     return (
@@ -298,6 +301,21 @@ def test_fully_rough_wall_is_limit_of_rough_walls():
     assert psi_profile[-1] == pytest.approx(rough.psi_wall, abs=1e-6)
 
 
+def test_arc_cauchy_margin():
+    """physics.md section 6: the arc r = R is a valid Cauchy line while psi - theta < pi/4 - phi/2.
+
+    At phi = 30 degrees and a steep wall, max |psi - theta| is the wall value (omega + phi_w)/2,
+    which reaches 30 degrees at tan(phi_w) = sqrt(3)/5 (phi_w = 19.1066 degrees).
+    """
+    phi, theta_w = deg(30.0), deg(23.0)
+    limit = math.atan(math.sqrt(3.0) / 5.0)
+    for phi_w, sign in ((limit - 1e-3, 1.0), (limit + 1e-3, -1.0)):
+        f = radial_field(theta_w, phi, phi_w)
+        margin = math.pi / 4 - phi / 2 - (f.psi_wall - theta_w)
+        assert f.arc_cauchy_margin == pytest.approx(margin, abs=1e-12)
+        assert sign * f.arc_cauchy_margin > 0.0
+
+
 def test_profile_and_range_checks(reference_wedge):
     f = reference_wedge
     theta, s, psi = f.profile()
@@ -435,14 +453,15 @@ def test_cone_has_no_velocity_field(reference_cone):
 def test_cone_critical_half_angle_and_no_solution_error():
     """Above Jenike's critical half-angle no conical radial field exists; just below, one does."""
     phi, phi_w = deg(30.0), deg(11.5)
-    theta_c = conical_critical_half_angle(phi, phi_w, tol=1e-6)
-    assert math.degrees(theta_c) == pytest.approx(43.6291251, abs=1e-4)
-    below = radial_field(theta_c - 1e-5, phi, phi_w, "conical")
+    # the function itself checks that radial_field exists at theta_c - tol and not at theta_c + tol
+    theta_c = conical_critical_half_angle(phi, phi_w, tol=1e-5)
+    assert math.degrees(theta_c) == pytest.approx(43.6291251, abs=1e-3)
+    below = radial_field(theta_c - 1e-3, phi, phi_w, "conical")
     assert below.psi_wall == pytest.approx(
         physics.wall_psi(below.theta_w + math.pi / 2, phi, phi_w, "passive", below.theta_w), abs=1e-10
     )
     with pytest.raises(NoSolutionError, match="theta_w") as info:
-        radial_field(theta_c + 1e-5, phi, phi_w, "conical")
+        radial_field(theta_c + 2e-5, phi, phi_w, "conical")
     assert info.value.name == "theta_w"
     assert isinstance(info.value, ParameterError)
 

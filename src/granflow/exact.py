@@ -270,10 +270,11 @@ _ATOL = 1e-14
 # |delta|)`` so this is ``|delta|`` within ~1e-9 of ``eps``.
 _FOLD_TOL = 1e-9
 # Tolerance of the bracket scan of the shooting (the root is polished at _RTOL).
-_SCAN_RTOL = 1e-10
+_SCAN_RTOL = 1e-9
 # s(0) = 1/t is scanned on a log grid, 3 points per decade, from t = 0 (the weightless limit
-# s(0) -> infinity) and t = 1e-6 up to t = max(1e4, 1/theta_w) (s(0) ~ 3 theta_w for small
-# half-angles and rough walls; very small s(0) make the cone's axis boundary layer expensive).
+# s(0) -> infinity) and t = 1e-6 up to t = 1e4, or ~100/theta_w for tiny half-angles (s(0) ~
+# 3 theta_w for small half-angles and rough walls; very small s(0) make the cone's axis boundary
+# layer expensive to integrate).
 
 
 def _t_grid(theta_w):
@@ -336,8 +337,9 @@ def _rhs_theta(theta, y, t, sin_phi, conical):
 
 
 def _rhs_tau(tau, y, t, sin_phi, conical):
-    """Right-hand side in the arc length ``tau`` of the curve ``(theta, delta)``: ``y = (theta, s, delta, F)``.
+    """Right-hand side in the arc length ``tau`` of the curve ``(theta, delta)``.
 
+    ``y = (theta, s_hat, delta, F)``, and
     ``d(theta, s, delta)/dtau = (D, N_s, N_delta) / hypot(D, N_delta)`` is regular where ``D = 0``:
     it is used for a fully rough wall, whose wall point is exactly the fold ``|delta| = eps``.
     """
@@ -529,7 +531,7 @@ def _find_root(residual, grid, verify=1e-9):
         return 1e3 if g is None else -sign * g
 
     res = minimize_scalar(objective, bounds=(lo_u, hi_u), method="bounded",
-                          options={"xatol": 1e-10})
+                          options={"xatol": 1e-8})
     t_ext = math.exp(res.x)
     g_ext = value(t_ext)
     if g_ext is None or sign * g_ext <= 0.0:
@@ -613,6 +615,7 @@ class RadialField:
 
     @property
     def arc_cauchy_margin(self) -> float:
+        """``(pi/4 - phi/2) - max |psi - theta|`` on the arc (radians, sampled at 2001 angles)."""
         theta = np.linspace(0.0, self.theta_w, 2001)
         delta = np.abs(self.psi(theta) - theta)
         return float(0.25 * np.pi - 0.5 * self.phi - np.max(delta))
@@ -768,7 +771,9 @@ def _validate_radial(theta_w, phi, phi_w, geometry):
         raise ParameterError("geometry", f"unknown geometry {geometry!r}; use 'wedge' or 'conical'") from None
     theta_w = float(theta_w)
     if not (np.isfinite(theta_w) and 0.0 < theta_w < _HALF_PI):
-        raise ParameterError("theta_w", f"wall half-angle must lie in (0, 90) degrees, got {_deg_text(theta_w)}")
+        raise ParameterError(
+            "theta_w", f"wall half-angle must lie in (0, 90) degrees, got {_deg_text(theta_w)}"
+        )
     phi = float(_check_phi(float(phi)))
     phi_w = float(phi_w)
     if not (np.isfinite(phi_w) and 0.0 <= phi_w < _HALF_PI):
@@ -822,7 +827,7 @@ def _residual_function(theta_w, phi, phi_w, geometry, rtol=_RTOL):
 def _shoot(theta_w, phi, phi_w, geometry):
     """Return ``(t, parameter, psi_w)`` of the radial field, ``t = 1/s(0)``, or raise NoSolutionError.
 
-    The scan for a bracket integrates at ``rtol = 1e-10`` (:data:`_SCAN_RTOL`); the root is then
+    The scan for a bracket integrates at ``rtol = 1e-9`` (:data:`_SCAN_RTOL`); the root is then
     polished with the full-accuracy residual (``rtol = 1e-12``), falling back to a full-accuracy
     scan if the polish fails.
     """
@@ -926,13 +931,20 @@ def _build(theta_w, phi, phi_w, geometry, shot):
     else:
         sol, folded = _integrate_tau_to_fold(t, min(_HALF_PI, theta_w + 0.5), sin_phi, conical, dense=True)
         if not folded:
-            raise CharacteristicCurveError("radial field: fully rough wall solution lost", where="radial field")
-        s_hat_wall = float(sol.y_events[0][0][1])
-        delta_wall = float(sol.y_events[0][0][2])
+            raise CharacteristicCurveError(
+                "radial field: fully rough wall solution lost", where="radial field"
+            )
+        theta_fold, s_hat_wall, delta_wall = (float(v) for v in sol.y_events[0][0][:3])
+        if abs(theta_fold - theta_w) > 1e-8:
+            raise CharacteristicCurveError(
+                f"radial field: the fold of the fully rough solution lies at theta = "
+                f"{math.degrees(theta_fold):.8g} deg, not on the wall", where="radial field",
+            )
     s_axis = 1.0 / t
     s_wall = s_hat_wall / t
     psi_wall = delta_wall + theta_w
-    # sigma_n on the wall plane (normal at theta_w + pi/2): -(-p + q cos(2 psi - 2 eta)) = p (1 + S cos 2delta)
+    # sigma_n on the wall plane (normal eta = theta_w + pi/2):
+    # -(-p + q cos(2 psi - 2 eta)) = p (1 + S cos 2delta)
     ratio = s_wall * (1.0 + sin_phi * math.cos(2.0 * delta_wall))
     if abs(psi_wall - psi_w) > 1e-8:
         raise CharacteristicCurveError(
@@ -953,26 +965,35 @@ def _radial_field_exists(theta_w, phi, phi_w, geometry):
     return True
 
 
-def _max_residual(theta_w, phi, phi_w, geometry):
+def _max_residual(theta_w, phi, phi_w, geometry, near=None):
     """``sup over s0`` of the shooting residual: the radial field exists iff it is positive.
 
     The residual is negative in the weightless limit ``s0 -> infinity``, so a root exists exactly
     when the residual rises above zero somewhere; the supremum is continuous in ``theta_w``.
+    ``near`` (``log t`` of a previous maximiser) starts a local search, abandoned for the grid
+    search when the maximum lies on its bounds.  Returns ``(G, log t of the maximiser)``.
     """
-    # rtol 1e-10: G is then accurate to ~1e-10 rad, ample for the half-angle and twice as fast
-    residual, _, _ = _residual_function(theta_w, phi, phi_w, geometry, rtol=1e-10)
-    top = max(3.0, math.log10(10.0 / theta_w))
-    grid = np.logspace(-3.0, top, int(round(3 * (top + 3.0))) + 1)
-    values = np.array([-np.inf if (g := residual(float(t))) is None else g for t in grid])
-    k = int(np.argmax(values))
-    lo, hi = math.log(grid[max(k - 1, 0)]), math.log(grid[min(k + 1, grid.size - 1)])
+    # rtol 1e-9: G is then accurate to ~1e-9 rad, ample for the half-angle, and 2x faster
+    residual, _, _ = _residual_function(theta_w, phi, phi_w, geometry, rtol=_SCAN_RTOL)
 
     def objective(u):
         g = residual(math.exp(u))
         return 1e3 if g is None else -g  # finite: the bounded search does arithmetic with it
 
+    if near is not None:
+        lo, hi = near - 0.5, near + 0.5
+        res = minimize_scalar(objective, bounds=(lo, hi), method="bounded", options={"xatol": 1e-5})
+        if lo + 1e-3 < res.x < hi - 1e-3 and res.fun < 1e3:
+            return -float(res.fun), float(res.x)
+    top = max(3.0, math.log10(10.0 / theta_w))
+    grid = np.logspace(-3.0, top, int(round(3 * (top + 3.0))) + 1)
+    values = np.array([-np.inf if (g := residual(float(t))) is None else g for t in grid])
+    k = int(np.argmax(values))
+    lo, hi = math.log(grid[max(k - 1, 0)]), math.log(grid[min(k + 1, grid.size - 1)])
     res = minimize_scalar(objective, bounds=(lo, hi), method="bounded", options={"xatol": 1e-5})
-    return max(float(values[k]), -float(res.fun))
+    if -float(res.fun) >= float(values[k]):
+        return -float(res.fun), float(res.x)
+    return float(values[k]), math.log(grid[k])
 
 
 def _rough_conical_limit(phi, tol):
@@ -1071,9 +1092,13 @@ def conical_critical_half_angle(phi, phi_w, tol=1e-8):
         if phi_w >= phi:
             estimate = _rough_conical_limit(phi, tol)
         else:
-            G = functools.lru_cache(maxsize=None)(
-                lambda theta_w: _max_residual(theta_w, phi, phi_w, "conical")
-            )
+            last = {"u": None}
+
+            @functools.lru_cache(maxsize=None)
+            def G(theta_w):
+                value, last["u"] = _max_residual(theta_w, phi, phi_w, "conical", near=last["u"])
+                return value
+
             if G(lo) > 0.0 and G(hi) <= 0.0:
                 with np.errstate(under="ignore"):
                     estimate = float(brentq(G, lo, hi, xtol=0.1 * tol))
