@@ -14,15 +14,22 @@ import numpy as np
 
 from . import exact
 from ._version import __version__
-from .errors import ParameterError
-from .net import CauchyData, LineBoundary, march
-from .physics import CoulombLaw, axis_psi, wall_psi, wall_tractions
+from .errors import NumericalError, ParameterError
+from .interpolate import TriangulatedField
+from .net import CauchyData, DiscontinuityBoundary, LineBoundary, PlusSide, march
+from .physics import (CoulombLaw, axis_psi, corner_transition, downstream_direction, type_margin, uniform_jump,
+                      wall_psi, wall_tractions)
 from .problem import HopperProblem
 from .results import HopperResult
 
 MAX_GENERATIONS = 2_000_000
+#: At most this many regions (lines reflecting between wall and axis) before giving up.
+MAX_REGIONS = 400
+#: A region with a vertex is started on a short seed segment this far from the vertex, relative
+#: to the local half-width (the state there is the vertex's, up to relative errors of this size).
+SEED_DISTANCE = 1e-6
 #: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
-BOUNDARY_CODES = {"axis": 1, "wall": 2}
+BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
 
 
 def solve_hopper(problem: HopperProblem | None = None, **inputs) -> HopperResult:
@@ -52,6 +59,8 @@ def solve_hopper(problem: HopperProblem | None = None, **inputs) -> HopperResult
     start = time.perf_counter()
     if problem.top == "radial":
         solution = _solve_radial_top(problem)
+    elif problem.top == "flat":
+        solution = _solve_flat_top(problem)
     else:  # pragma: no cover - HopperProblem validates `top`
         raise ParameterError("top", f"unknown top {problem.top!r}")
     solution["runtime_s"] = time.perf_counter() - start
@@ -99,32 +108,274 @@ def _solve_radial_top(problem: HopperProblem) -> dict:
     }
 
 
+class _Hopper:
+    """The boundaries of the half wedge hopper, as the orchestration sees them."""
+
+    def __init__(self, problem: HopperProblem, law: CoulombLaw):
+        geo = problem.geometry
+        self.geo = geo
+        self.law = law
+        theta_w = geo.theta_w_rad
+        self.tan_w = math.tan(theta_w)
+        self.wall_up = (math.cos(theta_w), math.sin(theta_w))
+        self.wall_down = (-self.wall_up[0], -self.wall_up[1])
+        self.x_out = geo.x_outlet
+        self.lines = {
+            "axis": ((0.0, 0.0), (1.0, 0.0)),
+            "wall": ((0.0, 0.0), self.wall_up),
+            "outlet": ((self.x_out, 0.0), (0.0, 1.0)),
+        }
+
+    def inside(self, vertex, name):
+        """Test of the directions that enter the material from a vertex on boundary ``name``."""
+        tol = 1e-12
+        if name == "wall":
+            at_top = abs(vertex[0] - self.geo.x_top) <= 1e-12 * self.geo.x_top
+            return lambda d: (self.wall_up[0] * d[1] - self.wall_up[1] * d[0] < -tol) and (not at_top or d[0] < -tol)
+        return lambda d: d[1] > tol
+
+    def downstream(self, name):
+        return self.wall_down if name == "wall" else (-1.0, 0.0)
+
+    def half_width(self, vertex, name):
+        return vertex[1] if name == "wall" else vertex[0] * self.tan_w
+
+
+def _solve_flat_top(problem: HopperProblem) -> dict:
+    """The flat-top hopper: Rankine region below the top, then regions joined by discontinuities.
+
+    Region 1 is marched from the Cauchy data of the top surface with the axis condition.  At
+    each vertex (the top corner, then every point where a line meets the axis or the wall) the
+    corner criterion decides between a fan and a discontinuity; a discontinuity leaves the
+    vertex at the angle joining the two local states, and the region below it is marched
+    outward from a seed segment next to the vertex, with the line as one boundary (its plus side
+    read from the region above) and the wall or axis as the other.  Where the line meets the
+    other boundary the next vertex is, until a line reaches the outlet section or the region
+    reaching the outlet has no further line.
+    """
+    mat, geo = problem.material, problem.geometry
+    law = CoulombLaw(mat.phi_rad, mat.unit_weight)
+    q0 = problem.surcharge
+    if law.unit_weight == 0.0 and q0 == 0.0:
+        raise ParameterError("surcharge", "a weightless run (density 0 or g 0) needs a surcharge > 0: "
+                             "nothing loads the material")
+    hopper = _Hopper(problem, law)
+    state = problem.state
+    psi_top = float(exact.rankine_psi(state))
+    p_top = float(exact.rankine_p(geo.x_top, geo.x_top, q0, law.phi, law.unit_weight, state))
+    half = 0.5 * geo.top_width
+    n = problem.resolution
+    boundary_psi = {
+        "wall": float(wall_psi(geo.wall_outward_normal, law.phi, geo.phi_w_rad, state, psi_top)),
+        "axis": axis_psi(state, psi_top),
+    }
+    boundaries = {name: LineBoundary(*hopper.lines[name], boundary_psi[name], name=name) for name in ("axis", "wall")}
+
+    def below_outlet(row):
+        return "outlet" if np.all(row.x < hopper.x_out) else None
+
+    y = np.linspace(0.0, half, n + 1)
+    x = np.full_like(y, geo.x_top)
+    data = CauchyData(law, x, y, np.full_like(y, p_top), np.full_like(y, psi_top), downstream=(-1.0, 0.0),
+                      where="top surface, region 1")
+    left, right = (None, boundaries["axis"]) if data.reversed else (boundaries["axis"], None)
+    net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
+                stop=below_outlet, max_generations=MAX_GENERATIONS, name="region 1")
+    regions = [{"net": net, "left": left.name if left else "none", "right": right.name if right else "none",
+                "orientation": data.orientation}]
+    lines = []
+    vertex, on = (geo.x_top, half), "wall"
+    plus_net, plus_orientation, plus_state = net, data.orientation, (p_top, psi_top)
+    wall_vertex_states = []
+    for k in range(2, MAX_REGIONS + 2):
+        name = f"region {k}"
+        inside = hopper.inside(vertex, on)
+        psi_b = boundary_psi[on]
+        kind, _ = corner_transition(plus_state[1], psi_b, hopper.downstream(on), inside, law.phi, plus_orientation)
+        if kind == "fan":
+            raise NumericalError(f"the boundary data at the vertex of {name} demand a centred fan, "
+                                 "which the hopper orchestration does not build", name, vertex)
+        if kind == "none":
+            raise NumericalError(f"the state at the vertex of {name} already satisfies the {on} condition; "
+                                 "no line starts there", name, vertex)
+        p_minus, eta, d_line = _vertex_jump(law, plus_state, psi_b, inside, plus_orientation, name, vertex)
+        seed_x, seed_y, seed_p, seed_psi = _seed(law, hopper, vertex, on, p_minus, psi_b, d_line,
+                                                 plus_orientation, q0, n, name)
+        plus = PlusSide(TriangulatedField(plus_net, name=f"region {k - 1}"))
+        first = _first_line_node(plus, seed_x[-1], seed_y[-1], seed_psi[-1], eta, d_line, law.phi)
+        seed_p[-1] = first["p_minus"]
+        if on == "wall":  # the vertex state of a wall region is the wall's first point
+            singular = plus_state[0] == 0.0
+            wall_vertex_states.append({"x": vertex[0], "y": vertex[1], "region": k,
+                                       "p": 0.0 if singular else p_minus, "psi": psi_b})
+        downstream = (0.5 * (seed_x[0] + seed_x[-1]) - vertex[0], 0.5 * (seed_y[0] + seed_y[-1]) - vertex[1])
+        data = CauchyData(law, seed_x, seed_y, seed_p, seed_psi, downstream=downstream, where=f"seed of {name}")
+        ends = [(end, *hopper.lines[end]) for end in ("axis", "wall", "outlet") if end != on]
+        line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}")
+        boundary = boundaries[on]
+        left, right = (line, boundary) if data.reversed else (boundary, line)
+        net = march(law, data.orientation, data.row(True, True), left=left, right=right, stop=below_outlet,
+                    max_generations=MAX_GENERATIONS, name=name)
+        regions.append({"net": net, "left": left.name, "right": right.name, "orientation": data.orientation})
+        lines.append({"line": line, "start_on": "corner" if k == 2 else on, "vertex": vertex})
+        if line.end_on in ("axis", "wall"):
+            end = line.nodes[-1]
+            vertex, on = (end["x"], end["y"]), line.end_on
+            plus_net, plus_orientation = net, data.orientation
+            plus_state = (end["p_minus"], end["psi_minus"])
+            continue
+        break
+    else:
+        raise NumericalError(f"more than {MAX_REGIONS} regions before the outlet", f"region {MAX_REGIONS + 1}")
+    return {"law": law, "regions": regions, "lines": lines, "wall_psi": boundary_psi["wall"],
+            "wall_vertex_states": wall_vertex_states}
+
+
+def _vertex_jump(law, plus_state, psi_minus, inside, plus_orientation, name, vertex):
+    """The straight discontinuity that joins the upstream state to the boundary state at a vertex.
+
+    Of the two roots of the uniform jump and the two senses of each, the line enters the
+    material, is spacelike for the upstream state and timelike for the boundary state.
+    """
+    p_plus, psi_plus = plus_state
+    same = plus_orientation[0] == plus_orientation[1]
+    candidates = []
+    for eta, ratio in uniform_jump(1.0, psi_plus, psi_minus, law.phi):
+        zeta = eta + 0.5 * math.pi
+        if ratio <= 0.0:
+            continue
+        if type_margin(zeta, psi_plus, law.phi, same) <= 0.0 or type_margin(zeta, psi_minus, law.phi, same) >= 0.0:
+            continue
+        for sense in (1.0, -1.0):
+            d = (sense * math.cos(zeta), sense * math.sin(zeta))
+            if inside(d):
+                candidates.append((ratio * p_plus, eta, d))
+    if len(candidates) != 1:
+        raise NumericalError(f"no unique admissible discontinuity leaves the vertex of {name} "
+                             f"({len(candidates)} candidates)", name, vertex)
+    return candidates[0]
+
+
+def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, name):
+    """Seed segment of a vertex region: from the boundary to the line, across the vertex state's s1.
+
+    The segment runs perpendicular to the bisector of the two downstream characteristics of the
+    vertex state, which is the direction farthest from both (the largest Cauchy margin).  Its
+    values are the vertex state (uniform, exact to ``SEED_DISTANCE``), or at a loaded-free top
+    corner the self-similar corner solution.
+    """
+    width = hopper.half_width(vertex, on)
+    r0 = SEED_DISTANCE * width
+    singular = on == "wall" and vertex[0] == hopper.geo.x_top and q0 == 0.0
+    if on == "wall" and vertex[0] == hopper.geo.x_top and q0 > 0.0 and law.unit_weight > 0.0:
+        r0 = min(r0, 1e-4 * q0 / law.unit_weight)
+    down = hopper.downstream(on)
+    b0 = (vertex[0] + r0 * down[0], vertex[1] + r0 * down[1])
+    da = downstream_direction(psi_b, law.phi, "alpha", orientation)
+    db = downstream_direction(psi_b, law.phi, "beta", orientation)
+    bis = (da[0] + db[0], da[1] + db[1])
+    norm = math.hypot(*bis)
+    ts = (-bis[1] / norm, bis[0] / norm)
+    det = d_line[0] * ts[1] - d_line[1] * ts[0]
+    if abs(det) < 1e-12:
+        raise NumericalError(f"cannot start {name}: the seed runs along the line", name, vertex)
+    qx, qy = b0[0] - vertex[0], b0[1] - vertex[1]
+    lam = (qx * ts[1] - qy * ts[0]) / det
+    if lam <= 0.0:
+        raise NumericalError(f"cannot start {name}: the seed does not reach the line", name, vertex)
+    d0 = (vertex[0] + lam * d_line[0], vertex[1] + lam * d_line[1])
+    t = np.linspace(0.0, 1.0, n + 1)
+    sx = b0[0] + t * (d0[0] - b0[0])
+    sy = b0[1] + t * (d0[1] - b0[1])
+    if singular:
+        sp, spsi = exact.free_surface_corner(hopper, law, vertex, psi_b).p_psi_at(sx, sy)
+    else:
+        sp, spsi = np.full_like(sx, p_minus), np.full_like(sx, psi_b)
+    return sx, sy, sp, spsi
+
+
+def _first_line_node(plus, x, y, psi_minus, eta_vertex, d_line, phi):
+    """The seed's end on the line, made to satisfy the jump conditions with the actual plus state."""
+    p_plus, psi_plus = plus(x, y)
+    best = None
+    for eta, p_m in uniform_jump(p_plus, psi_plus, psi_minus, phi):
+        gap = abs(math.sin(eta - eta_vertex))
+        if best is None or gap < best[0]:
+            best = (gap, eta, p_m)
+    _, eta, p_m = best
+    eta = eta_vertex + math.asin(math.sin(eta - eta_vertex))  # keep eta continuous with the vertex
+    return {"x": x, "y": y, "p_minus": p_m, "psi_minus": psi_minus, "eta": eta, "p_plus": p_plus,
+            "psi_plus": psi_plus, "chord": d_line, "type_margin": math.nan}
+
+
+def _line_graph(arrays):
+    """``x`` of a line as a function of ``y`` (lines run from the axis to the wall or back)."""
+    y, x = arrays["y"], arrays["x"]
+    order = np.argsort(y, kind="stable")
+    ys, xs = y[order], x[order]
+    if np.any(np.diff(ys) <= 0.0):
+        raise NumericalError("a discontinuity line is not a graph over y (it doubles back)",
+                             point=(x[0], y[0]))
+    return ys, xs
+
+
+def _above(line_graph, x, y, tol):
+    """True for points on the upstream (upper) side of a line, or beside its y-range."""
+    ys, xs = line_graph
+    x_line = np.interp(y, ys, xs)
+    return (y > ys[-1]) | (y < ys[0]) | (x >= x_line - tol)
+
+
 def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
     geo = problem.geometry
     law = solution["law"]
     x_out = geo.x_outlet
+    tol = 1e-12 * geo.top_width
+    line_arrays = [info["line"].arrays() for info in solution.get("lines", [])]
+    graphs = [_line_graph(a) for a in line_arrays]
     parts = []
     wall_parts = []
     for region, info in enumerate(solution["regions"], start=1):
-        net = info["net"]
-        flat = net.flat()
+        flat = info["net"].flat()
         flat["region"] = np.full(flat["x"].size, region, dtype=np.int64)
         codes = np.zeros(3, dtype=np.int64)
-        codes[1] = BOUNDARY_CODES.get(info["left"], 0)
-        codes[2] = BOUNDARY_CODES.get(info["right"], 0)
+        codes[1] = BOUNDARY_CODES.get(info["left"], BOUNDARY_CODES["line"] if info["left"].startswith("line") else 0)
+        codes[2] = BOUNDARY_CODES.get(info["right"], BOUNDARY_CODES["line"] if info["right"].startswith("line") else 0)
         flat["boundary"] = codes[flat["kind"]]
         if info.get("top_corner_on_wall"):
             # The last data point of the first row is the top corner, on the wall.
             first_row = flat["m"] == 0
             corner = np.flatnonzero(first_row)[np.argmax(flat["y"][first_row])]
             flat["boundary"][corner] = BOUNDARY_CODES["wall"]
+        # Keep what lies inside the hopper and above the region's downstream line.
+        keep = (flat["y"] >= -tol) & (flat["y"] <= flat["x"] * math.tan(geo.theta_w_rad) + tol)
+        if region <= len(graphs):
+            keep &= _above(graphs[region - 1], flat["x"], flat["y"], tol)
+        flat = {k: v[keep] for k, v in flat.items()}
         parts.append(flat)
         on_wall = flat["boundary"] == BOUNDARY_CODES["wall"]
         wall_parts.append({k: flat[k][on_wall] for k in ("x", "y", "p", "psi", "region")})
+    psi_w = solution["wall_psi"]
+    # Where a line meets the wall, one row per side: the plus side (region above) and the
+    # vertex state of the region below.  The top corner carries the first region's vertex state.
+    extra = {"x": [], "y": [], "p": [], "psi": [], "region": []}
+    for state in solution.get("wall_vertex_states", []):
+        for k in extra:
+            extra[k].append(state[k] if k != "psi" else psi_w)
+    for k_line, (info, arrays) in enumerate(zip(solution.get("lines", []), line_arrays), start=1):
+        if info["line"].end_on == "wall":
+            extra["x"].append(arrays["x"][-1])
+            extra["y"].append(arrays["y"][-1])
+            extra["p"].append(arrays["p_plus"][-1])
+            extra["psi"].append(psi_w)
+            extra["region"].append(k_line)
+    if extra["x"]:
+        wall_parts.append({k: np.asarray(v, dtype=float if k != "region" else np.int64) for k, v in extra.items()})
     nodes = {k: np.concatenate([p[k] for p in parts])
              for k in ("x", "y", "p", "psi", "region", "a", "b", "m", "boundary")}
     wall_nodes = {k: np.concatenate([w[k] for w in wall_parts]) for k in ("x", "y", "p", "psi", "region")}
-    order = np.argsort(-wall_nodes["x"], kind="stable")
+    # from the top corner down; at a shared point the upper region first
+    order = np.lexsort((wall_nodes["region"], -wall_nodes["x"]))
     wall_nodes = {k: v[order] for k, v in wall_nodes.items()}
     sigma_n, tau = wall_tractions(wall_nodes["p"], wall_nodes["psi"], geo.wall_outward_normal, law.phi)
     s_wall = np.hypot(wall_nodes["x"] - geo.x_top, wall_nodes["y"] - 0.5 * geo.top_width)
@@ -145,6 +396,29 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         "boundary": nodes["boundary"],
         "below_outlet": nodes["x"] < x_out,
     }
+    discontinuities = []
+    for k, (info, arrays) in enumerate(zip(solution.get("lines", []), line_arrays), start=1):
+        line = info["line"]
+        for key in ("x", "y", "eta", "p_plus", "psi_plus", "p_minus", "psi_minus"):
+            values = arrays[key]
+            if key.startswith("psi"):
+                values = np.mod(values, math.pi)
+            field[f"disc{k}_{key}"] = values
+        margins = _line_type_margins(arrays, law.phi, solution["regions"][k - 1]["orientation"],
+                                     solution["regions"][k]["orientation"])
+        discontinuities.append({
+            "k": k,
+            "family": line.family,
+            "start": [float(arrays["x"][0]), float(arrays["y"][0])] if k > 1 else list(info["vertex"]),
+            "end": [float(arrays["x"][-1]), float(arrays["y"][-1])],
+            "start_on": info["start_on"],
+            "end_on": line.end_on or "outlet",
+            "nodes": int(arrays["x"].size),
+            "min_type_margin_deg": float(np.degrees(np.min(margins))),
+        })
+    for item, info in zip(discontinuities, solution.get("lines", [])):
+        item["start"] = [float(info["vertex"][0]), float(info["vertex"][1])]
+    forces = _wall_forces(wall)
     summary = {
         "granflow_version": __version__,
         "status": 0,
@@ -156,9 +430,11 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         "x_top": geo.x_top,
         "x_outlet": x_out,
         "wall_psi_deg": math.degrees(solution["wall_psi"]),
-        "discontinuities": [],
+        "discontinuities": discontinuities,
         "wall_sigma_n_max": float(np.max(wall["sigma_n"])),
         "wall_sigma_n_mean": float(_mean_over_wall(wall)),
+        "wall_force_normal": forces[0],
+        "wall_force_shear": forces[1],
         "runtime_s": solution["runtime_s"],
     }
     if "radial" in solution:
@@ -170,7 +446,27 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             "wall_stress_ratio": field_ref.wall_stress_ratio,
             "arc_radius": solution["radius"],
         }
-    return HopperResult(0, summary["message"], problem.inputs(), summary, field, wall)
+    for name, values in field.items():
+        if values.dtype.kind == "f" and not np.all(np.isfinite(values)):
+            raise NumericalError(f"non-finite values in the field array {name!r}")
+    result = HopperResult(0, summary["message"], problem.inputs(), summary, field, wall)
+    result.solution = solution
+    return result
+
+
+def _line_type_margins(arrays, phi, plus_orientation, minus_orientation):
+    zeta = arrays["eta"] + 0.5 * math.pi
+    up = np.array([type_margin(z, p, phi, plus_orientation[0] == plus_orientation[1])
+                   for z, p in zip(zeta, arrays["psi_plus"])])
+    down = np.array([-type_margin(z, p, phi, minus_orientation[0] == minus_orientation[1])
+                     for z, p in zip(zeta, arrays["psi_minus"])])
+    return np.minimum(up, down)
+
+
+def _wall_forces(wall: dict):
+    """Resultant normal and shear force on one wall, N per metre out of plane (trapezoidal rule)."""
+    s = wall["s"]
+    return float(np.trapezoid(wall["sigma_n"], s)), float(np.trapezoid(wall["tau"], s))
 
 
 def _cut_at_outlet(wall: dict, x_out: float) -> dict:

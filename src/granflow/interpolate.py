@@ -122,17 +122,17 @@ class NetInterpolator:
         k = int(np.argmin((self._x - x) ** 2 + (self._y - y) ** 2))
         return float(self._m[k]), float(self._n[k])
 
-    def locate(self, x, y, guess=None, max_iter=40):
+    def locate(self, x, y, guess=None, max_iter=40, stencil=None):
         """``(m, n, stencil)`` of the point ``(x, y)``.
 
         Newton's method on the interpolated map; once the steps are below one index unit the
         stencil is frozen, so that the iteration converges on one smooth polynomial instead of
         cycling between neighbouring stencils.  Raises :class:`NumericalError` if the point is
-        not in the net.
+        not in the net.  A given ``stencil`` is used throughout.
         """
         m, n = self.nearest_node(x, y) if guess is None else guess
         target = np.array([x, y])
-        frozen = None
+        frozen = stencil
         for _ in range(max_iter):
             vals, d_m, d_n = self.evaluate(m, n, frozen)
             resid = target - vals[:2]
@@ -166,8 +166,61 @@ class NetInterpolator:
         hi = max(self.n_end[max(r - 1, 0):r + 2])
         return lo - slack <= n <= hi + slack
 
-    def p_psi(self, x, y, guess=None):
-        """``(p, psi, (m, n))`` at the point ``(x, y)``."""
-        m, n, stencil = self.locate(x, y, guess)
+    def p_psi(self, x, y, guess=None, stencil=None):
+        """``(p, psi, (m, n), stencil)`` at the point ``(x, y)`` (``stencil`` fixed if given)."""
+        m, n, stencil = self.locate(x, y, guess, stencil=stencil)
         vals, _, _ = self.evaluate(m, n, stencil)
-        return float(vals[2]), float(vals[3]), (m, n)
+        return float(vals[2]), float(vals[3]), (m, n), stencil
+
+
+class TriangulatedField:
+    """Piecewise-linear interpolation of a net's fields on the Delaunay triangulation of its nodes.
+
+    Robust where the index-space polynomial is not: near irregular nodes (a line's end point),
+    in the thin cells next to a line that is nearly characteristic, across the kinks of the
+    net's spacing.  Linear interpolation is second order, the order of the net itself.  A
+    triangle can be kept fixed for a sequence of queries (``simplex``), so that a Newton
+    iteration sees one smooth (linear) function.
+    """
+
+    def __init__(self, net, name=None):
+        from scipy.spatial import Delaunay
+
+        flat = net.flat()
+        self.name = name or net.name
+        self.points = np.column_stack([flat["x"], flat["y"]])
+        self.values = np.column_stack([flat["p"], flat["psi"]])
+        self.tri = Delaunay(self.points)
+        self._tree = None
+
+    def _nearby_simplex(self, point):
+        """A triangle at the nearest node, for a point just outside the net (linear extrapolation).
+
+        A line whose next node falls just beyond the boundary it is about to meet needs the plus
+        side there; farther than one cell from the net is an error.
+        """
+        from scipy.spatial import cKDTree
+
+        if self._tree is None:
+            self._tree = cKDTree(self.points)
+        dist, idx = self._tree.query(point, k=min(8, len(self.points)))
+        k = int(idx[0])
+        simplex = int(self.tri.vertex_to_simplex[k])
+        # the local spacing: distance from the nearest node to its 8th neighbour
+        spacing = np.max(np.hypot(*(self.points[idx] - self.points[k]).T))
+        if dist[0] > 2.0 * spacing:
+            raise NumericalError(f"the point lies outside the computed net of {self.name}", point=tuple(point))
+        return simplex
+
+    def p_psi(self, x, y, guess=None, simplex=None):
+        """``(p, psi, None, simplex)`` at ``(x, y)``; ``simplex`` (a triangle index) is kept if given."""
+        point = np.array([x, y])
+        if simplex is None:
+            simplex = int(self.tri.find_simplex(point))
+            if simplex < 0:
+                simplex = self._nearby_simplex(point)
+        transform = self.tri.transform[simplex]
+        bary = transform[:2] @ (point - transform[2])
+        weights = np.array([bary[0], bary[1], 1.0 - bary[0] - bary[1]])
+        vals = weights @ self.values[self.tri.simplices[simplex]]
+        return float(vals[0]), float(vals[1]), None, simplex

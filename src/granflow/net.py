@@ -26,6 +26,7 @@ boundaries and a stopping rule.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -319,3 +320,122 @@ def march(law, orientation, first_row, left=None, right=None, stop=None, max_gen
                 stopped_by = reason
                 break
     return Net(rows=rows, orientation=orientation, name=name, stopped_by=stopped_by)
+
+
+class PlusSide:
+    """The plus-side (upstream) values of a discontinuity, read from the upstream region's net.
+
+    Wraps an interpolator of the upstream net (:class:`~granflow.interpolate.TriangulatedField`)
+    and keeps one interpolation cell per line node.
+    """
+
+    def __init__(self, interpolator):
+        self.interpolator = interpolator
+        self.guess = None
+        self.stencil = None
+
+    def begin(self):
+        """Start a new line node: the next point chooses the stencil, later ones keep it.
+
+        Within one node's Newton iteration the plus side is then one smooth polynomial, so that
+        finite-difference derivatives never straddle a change of stencil.
+        """
+        self.stencil = None
+
+    def __call__(self, x, y):
+        p, psi, self.guess, self.stencil = self.interpolator.p_psi(x, y, self.guess, self.stencil)
+        return p, psi
+
+
+class DiscontinuityBoundary:
+    """A stress discontinuity line that bounds a region on its downstream (minus) side.
+
+    Each line node is computed by :func:`granflow.unitprocess.line_node` from the previous line
+    node and the minus-side characteristic arriving from the region (beta at a left boundary,
+    alpha at a right one), with the plus-side values read from the upstream region.  When the
+    chord to a new node crosses one of ``ends`` (the boundaries where the line may end: axis,
+    wall, outlet level) the node is recomputed exactly on that boundary and the line ends; from
+    then on the region's row loses that end (the region ends one characteristic past the line's
+    end).
+
+    Parameters
+    ----------
+    plus : callable
+        ``plus(x, y) -> (p+, psi+)``.
+    first : dict
+        The first line node (keys of :func:`~granflow.unitprocess.line_node`'s result).
+    ends : list of (name, point, direction)
+    plus_orientation : tuple
+        Orientation of the upstream net, for the type check of each node.
+    name : str
+    """
+
+    def __init__(self, plus, first, ends, plus_orientation, name="line"):
+        self.plus = plus
+        self.nodes = [dict(first)]
+        self.ends = list(ends)
+        self.plus_orientation = plus_orientation
+        self.name = name
+        self.end_on = None
+        self.family = None
+        self.min_margin = math.inf
+
+    def _crossing(self, d, r):
+        """The first end line crossed by the chord d -> r, with its parameter along the chord."""
+        best = None
+        for name, point, direction in self.ends:
+            sd = direction[0] * (d[1] - point[1]) - direction[1] * (d[0] - point[0])
+            sr = direction[0] * (r[1] - point[1]) - direction[1] * (r[0] - point[0])
+            if sd == 0.0 or sd * sr > 0.0:
+                continue
+            t = sd / (sd - sr)
+            if best is None or t < best[0]:
+                best = (t, name, point, direction)
+        return best
+
+    def next_node(self, side, m, nbr, nbr_on_boundary, law, orientation, where):
+        if self.end_on is not None or nbr_on_boundary:
+            return None
+        family = "beta" if side == LEFT else "alpha"
+        self.family = family
+        d = self.nodes[-1]
+        prev = (d["x"], d["y"], d["p_minus"], d["psi_minus"])
+        here = f"{where}, {self.name}"
+        self.plus.begin()
+        node = unitprocess.line_node(law, orientation, family, prev, d["eta"], d["chord"], nbr, self.plus,
+                                     (d["eta"], d["psi_minus"]), where=here)
+        crossing = self._crossing((d["x"], d["y"]), (node["x"], node["y"]))
+        if crossing is not None:
+            # The line ends between D and the new node: its last node is solved exactly on the
+            # boundary it meets, and the region's row loses this end from then on.
+            _, name, point, direction = crossing
+            self.plus.begin()
+            node = unitprocess.line_node(law, orientation, family, prev, d["eta"], d["chord"], nbr, self.plus,
+                                         (d["eta"], d["psi_minus"]), end_line=(point, direction), where=here)
+            self.end_on = name
+        self._check_type(node, law, orientation, here)
+        self.nodes.append(node)
+        return (node["x"], node["y"], node["p_minus"], node["psi_minus"]), True
+
+    def _check_type(self, node, law, orientation, where):
+        from .physics import type_margin
+
+        zeta = node["eta"] + 0.5 * math.pi
+        up = type_margin(zeta, node["psi_plus"], law.phi, self.plus_orientation[0] == self.plus_orientation[1])
+        down = -type_margin(zeta, node["psi_minus"], law.phi, orientation[0] == orientation[1])
+        margin = min(up, down)
+        node["type_margin"] = margin
+        self.min_margin = min(self.min_margin, margin)
+        if margin <= 0.0:
+            raise CharacteristicCurveError(
+                "the discontinuity line has become tangent to a characteristic "
+                f"(type margin {math.degrees(margin):.3g} deg)", where, (node["x"], node["y"]))
+
+    def arrays(self):
+        """The line's nodes as arrays: ``x, y, eta, p_plus, psi_plus, p_minus, psi_minus``."""
+        from .physics import reduce_eta
+
+        keys = ("x", "y", "p_plus", "psi_plus", "p_minus", "psi_minus")
+        out = {k: np.array([n[k] for n in self.nodes], dtype=float) for k in keys}
+        out["eta"] = np.array([reduce_eta(n["eta"]) for n in self.nodes], dtype=float)
+        return out

@@ -23,6 +23,7 @@ angle.  The source terms live in :class:`CoulombLaw` so that the numerics never 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -232,3 +233,102 @@ class CoulombLaw:
     def beta_source(self, x, y, p, psi):
         """``S_beta`` in ``dp - 2 p tan(phi) dpsi = S_beta ds`` along beta (eq. 9)."""
         return (self.unit_weight / np.cos(self.phi)) * np.sin(psi - self.eps)
+
+
+def uniform_jump(p_plus, psi_plus, psi_minus, phi):
+    """The two straight discontinuities that join two uniform yield states, eqs. (15)-(16).
+
+    Eliminating ``p-`` between (15) and (16) with ``A = 2 psi+ - 2 eta``, ``B = 2 psi- - 2 eta``
+    gives ``sin A - sin B + sin(phi) sin(B - A) = 0``, i.e. with ``Delta = psi- - psi+``
+
+        cos(psi+ + psi- - 2 eta) = sin(phi) cos(Delta)              (Delta != 0 mod pi)
+
+    so ``2 eta = psi+ + psi- -+ c``, ``c = acos(sin(phi) cos(Delta))``, and
+    ``p-/p+ = sin(A)/sin(B)``; the two roots have reciprocal pressure ratios.
+
+    Returns
+    -------
+    list of (eta, p_minus)
+        Both roots, ``eta`` (the angle of the line's normal) in ``(-pi/2, pi/2]``.
+    """
+    delta = psi_minus - psi_plus
+    c = math.acos(max(-1.0, min(1.0, math.sin(phi) * math.cos(delta))))
+    roots = []
+    for sign in (-1.0, 1.0):
+        eta = 0.5 * (psi_plus + psi_minus + sign * c)
+        a = 2.0 * psi_plus - 2.0 * eta
+        b = 2.0 * psi_minus - 2.0 * eta
+        if abs(math.sin(b)) < 1e-15:
+            continue
+        p_minus = p_plus * math.sin(a) / math.sin(b)
+        roots.append((reduce_eta(eta), p_minus))
+    return roots
+
+
+def reduce_eta(eta):
+    """``eta`` modulo pi in ``(-pi/2, pi/2]``."""
+    value = eta - math.pi * math.floor(eta / math.pi + 0.5)
+    return value + math.pi if value <= -0.5 * math.pi else value
+
+
+def type_margin(line_angle, psi, phi, same_signs):
+    """Margin (radians) by which a line of direction ``line_angle`` is spacelike for the state ``psi``.
+
+    A line is spacelike for a net when both of its downstream characteristics leave the line to
+    the same side.  For a net whose two families march with the same sign (a passive hopper
+    marched downward) that holds when the angle ``gamma`` between the line and ``s1`` exceeds
+    ``eps``; for mixed signs (the active state) when it is below ``eps``.  The margin is
+    ``gamma - eps`` or ``eps - gamma``: positive spacelike, negative timelike, zero
+    characteristic (physics notes, section 5).
+    """
+    gamma = abs(((line_angle - psi) + 0.5 * math.pi) % math.pi - 0.5 * math.pi)
+    eps = float(eps_angle(phi))
+    return gamma - eps if same_signs else eps - gamma
+
+
+def downstream_direction(psi, phi, family, orientation):
+    """Unit downstream direction of the ``family`` characteristic for a net of ``orientation``."""
+    e = float(eps_angle(phi))
+    if family == "alpha":
+        s, chi = orientation[0], psi - e
+    else:
+        s, chi = orientation[1], psi + e
+    return (s * math.cos(chi), s * math.sin(chi))
+
+
+def _signed_angle(u, v):
+    """Angle from vector ``u`` to vector ``v`` in (-pi, pi] (positive: x toward y)."""
+    return math.atan2(u[0] * v[1] - u[1] * v[0], u[0] * v[0] + u[1] * v[1])
+
+
+def corner_transition(psi_plus, psi_boundary, boundary_dir, inside, phi, orientation):
+    """Decide from the geometry whether a corner of the boundary data needs a fan or a jump.
+
+    At a vertex the upstream state ``psi_plus`` meets a boundary whose state is
+    ``psi_boundary`` and which runs from the vertex in ``boundary_dir``.  The characteristic of
+    the upstream state that enters the material from the vertex (``inside(direction)`` is true
+    for directions into the material) is the candidate ray of a centred fan.  Along a fan of
+    family F the ray direction turns with ``psi`` (``d(chi) = d(psi)``), so the fan can fill the
+    wedge between the upstream region and the boundary only if ``psi`` must change in the sense
+    that turns the ray toward ``boundary_dir``, and by less than the angle to it.  Otherwise the
+    two states overlap and a stress discontinuity leaves the vertex.
+
+    Returns
+    -------
+    (kind, family) : ("fan", "alpha"|"beta") or ("discontinuity", family of the entering ray)
+    """
+    change = psi_boundary - psi_plus
+    entering = []
+    for family in ("alpha", "beta"):
+        d = downstream_direction(psi_plus, phi, family, orientation)
+        if inside(d):
+            entering.append((family, d))
+    if not entering:
+        return "discontinuity", None
+    for family, d in entering:
+        to_boundary = _signed_angle(d, boundary_dir)
+        if abs(change) < 1e-15:
+            return "none", family
+        if change * to_boundary > 0.0 and abs(change) < abs(to_boundary):
+            return "fan", family
+    return "discontinuity", entering[0][0]

@@ -18,7 +18,7 @@ from .physics import normalise_state
 DEFAULT_RESOLUTION = 24
 MIN_RESOLUTION = 4
 MAX_RESOLUTION = 4096
-TOPS = ("radial",)
+TOPS = ("flat", "radial")
 
 
 def _check_range(name, value, low, high, unit="degrees", low_open=True, high_open=True):

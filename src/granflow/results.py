@@ -56,6 +56,8 @@ class HopperResult:
     summary: dict
     field: dict = dataclass_field(repr=False)
     wall: dict = dataclass_field(repr=False)
+    #: The solver's internal objects (nets, lines); not saved, ``None`` after :func:`load`.
+    solution: dict | None = dataclass_field(default=None, repr=False, compare=False)
 
     def save(self, path) -> Path:
         """Write the results folder ``path`` atomically (replacing an existing one whole)."""

@@ -22,6 +22,8 @@ with the family's sign.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .errors import CharacteristicCurveError, ConvergenceError, CrossingCharacteristicsError
@@ -208,3 +210,176 @@ def fan_nodes(law, x0, y0, p0, psi0, psi1, count, ray_family):
     sign = 1.0 if ray_family == "alpha" else -1.0
     p = p0 * np.exp(sign * 2.0 * law.tan_phi * (psi - psi0))
     return np.full_like(psi, x0), np.full_like(psi, y0), p, psi
+
+
+def _intersect(p0, d0, p1, d1):
+    """Parameters ``(l0, l1)`` of ``p0 + l0 d0 = p1 + l1 d1``."""
+    det = d1[0] * d0[1] - d0[0] * d1[1]
+    if abs(det) < 1e-14:
+        return None
+    qx, qy = p1[0] - p0[0], p1[1] - p0[1]
+    l0 = (d1[0] * qy - d1[1] * qx) / det
+    l1 = (d0[0] * qy - d0[1] * qx) / det
+    return l0, l1
+
+
+def line_node(law, orientation, family, prev, eta_prev, line_dir, nbr, plus, guess, end_line=None,
+              tol=1e-12, max_iter=60, where="discontinuity"):
+    """A new point R of a stress discontinuity line (eqs. 18-25), alpha or beta.
+
+    The unknowns at R are ``x, y, p-, psi-, eta``.  They are closed by
+
+    * the line through the previous line point D: the chord D -> R has the direction
+      ``zeta = eta + pi/2`` averaged between D and R (eqs. 17-18);
+    * the minus-side characteristic of ``family`` arriving from the point P (eq. 19) and its
+      compatibility relation (eq. 20), integrated on the chord with averaged coefficients;
+    * the jump conditions (15)-(16), with the plus-side values ``plus(x, y)`` read at R from the
+      already solved upstream region; (16) gives ``p-`` (eq. 21).
+
+    Newton's method on ``(eta, psi-)`` (eqs. 24-25) with a finite-difference Jacobian, a
+    backtracking line search, and the start ``guess`` (the previous line point's values); the
+    residuals are scaled by the pressure and converged below ``tol``.
+
+    With ``end_line = (point, direction)`` the point R is the one where the line meets that
+    boundary line instead: the arriving characteristic then starts on the chord D -> P, at the
+    point P' whose characteristic passes through R (the values along D -> P are linear,
+    second order on one chord).
+
+    Parameters
+    ----------
+    family : {"alpha", "beta"}
+        Family of the minus-side characteristic that closes the node.
+    prev : tuple
+        ``(x, y, p-, psi-)`` of D.
+    eta_prev : float
+        ``eta`` at D.
+    line_dir : tuple
+        The direction of the last chord (it fixes the sense in which the line advances).
+    nbr : tuple
+        ``(x, y, p, psi)`` of P.
+    plus : callable
+        ``plus(x, y) -> (p+, psi+)``.
+    guess : tuple
+        Starting ``(eta, psi-)``.
+
+    Returns
+    -------
+    dict with ``x, y, p_minus, psi_minus, eta, p_plus, psi_plus, chord`` (the chord direction).
+    """
+    xd, yd, pd, psid = prev
+    xp, yp, pp, psip = nbr
+    eps = law.eps if family == "alpha" else -law.eps
+    sign = 1.0 if family == "alpha" else -1.0
+    sigma = orientation[0] if family == "alpha" else orientation[1]
+    s_phi = math.sin(law.phi)
+    two_t = 2.0 * law.tan_phi
+    scale = max(abs(pp), abs(pd), 1e-300)
+    state = {}
+
+    def residual(u):
+        eta, psi_m = u
+        zeta = 0.5 * (eta_prev + eta) + 0.5 * math.pi
+        tl = (math.cos(zeta), math.sin(zeta))
+        if tl[0] * line_dir[0] + tl[1] * line_dir[1] < 0.0:
+            tl = (-tl[0], -tl[1])
+        if end_line is None:
+            src = (xp, yp, pp, psip)
+            psi_bar = 0.5 * (psip + psi_m)
+            d = (sigma * math.cos(psi_bar - eps), sigma * math.sin(psi_bar - eps))
+            hit = _intersect((xd, yd), tl, (xp, yp), d)
+            if hit is None:
+                return None
+            lam, mu = hit
+            x, y = xd + lam * tl[0], yd + lam * tl[1]
+        else:
+            hit = _intersect((xd, yd), tl, end_line[0], end_line[1])
+            if hit is None:
+                return None
+            lam = hit[0]
+            x, y = xd + lam * tl[0], yd + lam * tl[1]
+            # P' on D -> P whose characteristic reaches R (fixed point in the fraction tau)
+            tau = 0.5
+            for _ in range(50):
+                psi_src = psid + tau * (psip - psid)
+                psi_bar = 0.5 * (psi_src + psi_m)
+                d = (sigma * math.cos(psi_bar - eps), sigma * math.sin(psi_bar - eps))
+                ex, ey = xp - xd, yp - yd
+                rx, ry = x - xd, y - yd
+                den = ex * d[1] - ey * d[0]
+                if den == 0.0:
+                    return None
+                tau_new = (rx * d[1] - ry * d[0]) / den
+                if abs(tau_new - tau) < 1e-15:
+                    tau = tau_new
+                    break
+                tau = tau_new
+            src = (xd + tau * (xp - xd), yd + tau * (yp - yd), pd + tau * (pp - pd), psid + tau * (psip - psid))
+            psi_bar = 0.5 * (src[3] + psi_m)
+            d = (sigma * math.cos(psi_bar - eps), sigma * math.sin(psi_bar - eps))
+            mu = (x - src[0]) * d[0] + (y - src[1]) * d[1]
+            state["tau"] = tau
+        p_plus, psi_plus = plus(x, y)
+        a = 2.0 * psi_plus - 2.0 * eta
+        b = 2.0 * psi_m - 2.0 * eta
+        sb = math.sin(b)
+        if abs(sb) < 1e-14:
+            return None
+        p_m = p_plus * math.sin(a) / sb
+        r_normal = p_plus * (-1.0 + s_phi * math.cos(a)) - p_m * (-1.0 + s_phi * math.cos(b))
+        p_bar = 0.5 * (src[2] + p_m)
+        source = (law.alpha_source if family == "alpha" else law.beta_source)(
+            0.5 * (src[0] + x), 0.5 * (src[1] + y), p_bar, psi_bar)
+        r_relation = p_m - src[2] + sign * two_t * p_bar * (psi_m - src[3]) - source * sigma * mu
+        state.update(x=x, y=y, p_minus=p_m, psi_minus=psi_m, eta=eta, p_plus=p_plus, psi_plus=psi_plus,
+                     chord=tl, lam=lam, mu=mu, residual=(r_normal / scale, r_relation / scale))
+        return np.array([r_normal / scale, r_relation / scale])
+
+    u = np.array(guess, dtype=float)
+    f = residual(u)
+    if f is None:
+        raise ConvergenceError("discontinuity node: no intersection at the starting point", where, (xd, yd))
+    h = 1e-7
+    for _ in range(max_iter):
+        if np.max(np.abs(f)) < tol:
+            break
+        jac = np.empty((2, 2))
+        for j in range(2):
+            du = np.zeros(2)
+            du[j] = h
+            fj = residual(u + du)
+            if fj is None:
+                raise ConvergenceError("discontinuity node: degenerate Jacobian", where, (state["x"], state["y"]))
+            jac[:, j] = (fj - f) / h
+        try:
+            step = -np.linalg.solve(jac, f)
+        except np.linalg.LinAlgError:
+            raise ConvergenceError("discontinuity node: singular Jacobian", where, (state["x"], state["y"])) from None
+        # Safeguard: no step larger than 0.2 rad, then backtrack until the residual falls.
+        big = np.max(np.abs(step))
+        if big > 0.2:
+            step *= 0.2 / big
+        norm0 = np.max(np.abs(f))
+        t = 1.0
+        for _ in range(30):
+            trial = residual(u + t * step)
+            if trial is not None and np.max(np.abs(trial)) < (1.0 - 1e-4 * t) * norm0:
+                break
+            t *= 0.5
+        else:
+            raise ConvergenceError("discontinuity node: Newton line search failed", where, (state["x"], state["y"]))
+        u = u + t * step
+        f = trial
+    else:
+        raise ConvergenceError(f"discontinuity node: Newton did not converge in {max_iter} iterations",
+                               where, (state["x"], state["y"]))
+    residual(u)  # leave `state` at the converged point
+    if state["lam"] <= 0.0:
+        raise CrossingCharacteristicsError("the discontinuity line turns back on itself", where,
+                                           (state["x"], state["y"]))
+    if state["mu"] <= 0.0:
+        raise CrossingCharacteristicsError(f"the {family} characteristic reaches the line from downstream",
+                                           where, (state["x"], state["y"]))
+    if not (state["p_minus"] > 0.0 and np.isfinite(state["p_minus"])):
+        raise ConvergenceError("discontinuity node: non-positive pressure on the minus side", where,
+                               (state["x"], state["y"]))
+    return dict(state)
