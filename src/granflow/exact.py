@@ -1119,3 +1119,175 @@ def conical_critical_half_angle(phi, phi_w, tol=1e-8):
         else:
             hi = mid
     return 0.5 * (lo + hi)
+
+
+# ---------------------------------------------------------------------------------------------
+# The self-similar field at the top corner of a hopper with a free surface
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CornerField:
+    """The self-similar stress field next to the top corner of a hopper with a free surface.
+
+    With no surcharge the Rankine state of the top region, ``p = rho g (H - x)/(1 -+ sin phi)``,
+    is proportional to the distance ``r`` from the corner, and so is everything the wall
+    region below the first discontinuity depends on: that region is exactly
+    ``p = rho g r s(theta)``, ``psi = psi(theta)`` in polar coordinates ``(r, theta)`` about the
+    corner (``theta`` from the upward vertical), and the discontinuity is the straight ray
+    ``theta = theta_line`` (physics notes, section 5).  ``s`` and ``delta = psi - theta`` obey
+    the same equilibrium ODE as the Jenike radial field (:func:`radial_field`), integrated here
+    from the wall ray ``theta = pi + theta_w`` (``psi = psi_wall``, ``s = s_wall``) to the line,
+    where the two jump conditions (15)-(16) with the Rankine state fix ``s_wall`` and
+    ``theta_line``.
+
+    Attributes
+    ----------
+    theta_wall, theta_line : float
+        Polar angles (about the corner) of the wall below the corner and of the line.
+    s_wall : float
+        ``p / (rho g r)`` on the wall.
+    """
+
+    phi: float
+    psi_wall: float
+    psi_top: float
+    top_factor: float
+    theta_wall: float
+    theta_line: float
+    s_wall: float
+    solution: object = field(repr=False, compare=False)
+
+    def s_psi(self, theta):
+        theta = np.asarray(theta, dtype=float)
+        lo, hi = sorted((self.theta_wall, self.theta_line))
+        if np.any(theta < lo - 1e-9) or np.any(theta > hi + 1e-9):
+            raise ValueError("theta outside the corner region")
+        y = self.solution.sol(np.clip(theta, lo, hi))
+        return y[0], y[1] + theta
+
+    def p_psi_at(self, x, y, corner, unit_weight):
+        """``(p, psi)`` at points ``(x, y)`` of the wall region next to ``corner``."""
+        dx, dy = np.asarray(x, dtype=float) - corner[0], np.asarray(y, dtype=float) - corner[1]
+        r = np.hypot(dx, dy)
+        theta = np.arctan2(dy, dx)
+        theta = theta + 2.0 * np.pi * np.round((self.theta_wall - theta) / (2.0 * np.pi))
+        s, psi = self.s_psi(theta)
+        return unit_weight * r * s, psi
+
+    def top_s(self, theta):
+        """``p / (rho g r)`` of the Rankine top region on the ray ``theta``."""
+        return -np.cos(theta) / self.top_factor
+
+
+def _corner_rhs(theta, y, sin_phi):
+    s, delta = y
+    Ns, Nd, det = _numerators(theta, s, delta, 1.0, sin_phi, False)
+    return [Ns / det, Nd / det]
+
+
+def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
+    """Solve the self-similar corner field of a free-surface hopper (see :class:`CornerField`).
+
+    Parameters
+    ----------
+    theta_w, phi : float
+        Wall half-angle and friction angle (radians).
+    psi_wall : float
+        ``psi`` on the wall (from :func:`granflow.physics.wall_psi`, continuous with the top's).
+    state : str
+        ``passive``/``discharge`` or ``active``/``filling``.
+    line_angle_guess : float
+        The weightless line's polar angle about the corner: of the roots of the shooting (a
+        scan of ``s_wall`` with the line angle where the shear jump vanishes, then the normal
+        jump), the one nearest to it.
+
+    Raises
+    ------
+    ConvergenceError
+        If the shooting does not converge.
+    """
+    from .errors import ConvergenceError
+
+    passive = normalise_state(state) == PASSIVE
+    sin_phi = math.sin(phi)
+    top_factor = (1.0 - sin_phi) if passive else (1.0 + sin_phi)
+    psi_top = 0.0 if passive else 0.5 * math.pi
+    theta_wall = math.pi + theta_w
+    theta_line0 = line_angle_guess + 2.0 * math.pi * round((theta_wall - line_angle_guess) / (2.0 * math.pi))
+    span = theta_line0 - theta_wall
+
+    theta_max = theta_wall + math.copysign(0.5 * math.pi, span)
+
+    def fold(theta, y, sin_phi_):
+        return sin_phi_ + math.cos(2.0 * y[1]) - _FOLD_TOL
+
+    fold.terminal = True
+
+    def integrate(s_wall, theta_end):
+        with np.errstate(under="ignore"):
+            return solve_ivp(_corner_rhs, (theta_wall, theta_end), [s_wall, psi_wall - theta_wall], method="DOP853",
+                             rtol=_RTOL, atol=_ATOL, dense_output=True, args=(sin_phi,), events=fold)
+
+    def jumps(theta, s, psi):
+        eta = theta + 0.5 * math.pi
+        s_top = -np.cos(theta) / top_factor
+        r1 = s_top * (-1.0 + sin_phi * np.cos(2 * psi_top - 2 * eta)) - s * (-1.0 + sin_phi * np.cos(2 * psi - 2 * eta))
+        r2 = s_top * np.sin(2 * psi_top - 2 * eta) - s * np.sin(2 * psi - 2 * eta)
+        return r1, r2
+
+    def line_for(s_wall):
+        """Where, for this wall value, the shear jump vanishes (nearest the weightless angle)."""
+        sol = integrate(s_wall, theta_max)
+        theta = np.linspace(theta_wall, sol.t[-1], 801)[1:]
+        s, delta = sol.sol(theta)
+        r1, r2 = jumps(theta, s, delta + theta)
+        change = np.flatnonzero(np.sign(r2[:-1]) * np.sign(r2[1:]) < 0)
+        if change.size == 0:
+            return None
+        k = change[np.argmin(np.abs(theta[change] - theta_line0))]
+        lo, hi = theta[k], theta[k + 1]
+
+        def shear(t):
+            sv, dv = sol.sol(t)
+            return jumps(t, sv, dv + t)[1]
+
+        t_star = brentq(shear, lo, hi, xtol=1e-15)
+        sv, dv = sol.sol(t_star)
+        return t_star, jumps(t_star, sv, dv + t_star)[0]
+
+    def normal_jump(sw):
+        got = line_for(sw)
+        return np.nan if got is None else got[1]
+
+    grid = list(np.logspace(-2.0, 2.0, 81))
+    values = [normal_jump(sw) for sw in grid]
+    # Where the shear root appears or disappears between two grid points, move the grid point
+    # that has none up to the edge of existence (bisection), so no root is lost there.
+    for i in range(len(grid) - 1):
+        a, b = values[i], values[i + 1]
+        if np.isfinite(a) != np.isfinite(b):
+            lo, hi = (grid[i], grid[i + 1]) if np.isfinite(b) else (grid[i + 1], grid[i])
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                if np.isfinite(normal_jump(mid)):
+                    hi = mid
+                else:
+                    lo = mid
+            if np.isfinite(a):
+                grid[i + 1], values[i + 1] = hi, normal_jump(hi)
+            else:
+                grid[i], values[i] = hi, normal_jump(hi)
+    roots = []
+    for i in range(len(grid) - 1):
+        a, b = values[i], values[i + 1]
+        if np.isfinite(a) and np.isfinite(b) and a * b < 0.0:
+            roots.append(brentq(normal_jump, grid[i], grid[i + 1], xtol=1e-15, rtol=1e-15))
+    if not roots:
+        raise ConvergenceError("the free-surface corner field could not be found (no root of the jump conditions)")
+    s_wall = roots[0] if len(roots) == 1 else min(roots, key=lambda sw: abs(line_for(sw)[0] - theta_line0))
+    theta_line = line_for(s_wall)[0]
+    sol = integrate(s_wall, theta_line)
+    u = (s_wall, theta_line)
+    return CornerField(phi=phi, psi_wall=psi_wall, psi_top=psi_top, top_factor=top_factor, theta_wall=theta_wall,
+                       theta_line=float(u[1]), s_wall=float(u[0]), solution=sol)

@@ -28,6 +28,9 @@ MAX_REGIONS = 400
 #: A region with a vertex is started on a short seed segment this far from the vertex, relative
 #: to the local half-width (the state there is the vertex's, up to relative errors of this size).
 SEED_DISTANCE = 1e-6
+#: The seed of the self-similar free-surface corner region (exact at any distance; far enough
+#: from the corner that coordinates keep their relative precision).
+CORNER_SEED_DISTANCE = 1e-3
 #: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
 BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
 
@@ -198,9 +201,17 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         if kind == "none":
             raise NumericalError(f"the state at the vertex of {name} already satisfies the {on} condition; "
                                  "no line starts there", name, vertex)
-        p_minus, eta, d_line = _vertex_jump(law, plus_state, psi_b, inside, plus_orientation, name, vertex)
+        ratio, eta, d_line = _vertex_jump(law, plus_state, psi_b, inside, plus_orientation, name, vertex)
+        p_minus = ratio * plus_state[0]
+        corner_field = None
+        if plus_state[0] == 0.0:
+            # A free surface: p vanishes at the corner and the wall region is self-similar.
+            corner_field = exact.free_surface_corner(geo.theta_w_rad, law.phi, psi_b, state,
+                                                     math.atan2(d_line[1], d_line[0]))
+            d_line = (math.cos(corner_field.theta_line), math.sin(corner_field.theta_line))
+            eta = corner_field.theta_line + 0.5 * math.pi
         seed_x, seed_y, seed_p, seed_psi = _seed(law, hopper, vertex, on, p_minus, psi_b, d_line,
-                                                 plus_orientation, q0, n, name)
+                                                 plus_orientation, q0, n, name, corner_field)
         plus = PlusSide(TriangulatedField(plus_net, name=f"region {k - 1}"))
         first = _first_line_node(plus, seed_x[-1], seed_y[-1], seed_psi[-1], eta, d_line, law.phi)
         seed_p[-1] = first["p_minus"]
@@ -236,6 +247,7 @@ def _vertex_jump(law, plus_state, psi_minus, inside, plus_orientation, name, ver
 
     Of the two roots of the uniform jump and the two senses of each, the line enters the
     material, is spacelike for the upstream state and timelike for the boundary state.
+    Returns ``(p-/p+, eta, direction)``.
     """
     p_plus, psi_plus = plus_state
     same = plus_orientation[0] == plus_orientation[1]
@@ -249,14 +261,14 @@ def _vertex_jump(law, plus_state, psi_minus, inside, plus_orientation, name, ver
         for sense in (1.0, -1.0):
             d = (sense * math.cos(zeta), sense * math.sin(zeta))
             if inside(d):
-                candidates.append((ratio * p_plus, eta, d))
+                candidates.append((ratio, eta, d))
     if len(candidates) != 1:
         raise NumericalError(f"no unique admissible discontinuity leaves the vertex of {name} "
                              f"({len(candidates)} candidates)", name, vertex)
     return candidates[0]
 
 
-def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, name):
+def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, name, corner_field=None):
     """Seed segment of a vertex region: from the boundary to the line, across the vertex state's s1.
 
     The segment runs perpendicular to the bisector of the two downstream characteristics of the
@@ -265,9 +277,11 @@ def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, n
     corner the self-similar corner solution.
     """
     width = hopper.half_width(vertex, on)
-    r0 = SEED_DISTANCE * width
-    singular = on == "wall" and vertex[0] == hopper.geo.x_top and q0 == 0.0
-    if on == "wall" and vertex[0] == hopper.geo.x_top and q0 > 0.0 and law.unit_weight > 0.0:
+    # The self-similar corner field is exact at any distance; a uniform vertex state only close
+    # to the vertex.
+    r0 = (CORNER_SEED_DISTANCE if corner_field is not None else SEED_DISTANCE) * width
+    if corner_field is None and on == "wall" and vertex[0] == hopper.geo.x_top and law.unit_weight > 0.0:
+        # the surcharge dominates gravity only within q0/(rho g) of the corner
         r0 = min(r0, 1e-4 * q0 / law.unit_weight)
     down = hopper.downstream(on)
     b0 = (vertex[0] + r0 * down[0], vertex[1] + r0 * down[1])
@@ -287,8 +301,8 @@ def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, n
     t = np.linspace(0.0, 1.0, n + 1)
     sx = b0[0] + t * (d0[0] - b0[0])
     sy = b0[1] + t * (d0[1] - b0[1])
-    if singular:
-        sp, spsi = exact.free_surface_corner(hopper, law, vertex, psi_b).p_psi_at(sx, sy)
+    if corner_field is not None:
+        sp, spsi = corner_field.p_psi_at(sx, sy, vertex, law.unit_weight)
     else:
         sp, spsi = np.full_like(sx, p_minus), np.full_like(sx, psi_b)
     return sx, sy, sp, spsi
