@@ -1224,10 +1224,13 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
 
     fold.terminal = True
 
+    accuracy = {"rtol": _SCAN_RTOL}  # the scan runs coarse; the root is polished at _RTOL
+
     def integrate(s_wall, theta_end):
+        rtol = accuracy["rtol"]
         with np.errstate(under="ignore"):
             return solve_ivp(_corner_rhs, (theta_wall, theta_end), [s_wall, psi_wall - theta_wall], method="DOP853",
-                             rtol=_RTOL, atol=_ATOL, dense_output=True, args=(sin_phi,), events=fold)
+                             rtol=rtol, atol=_ATOL * rtol / _RTOL, dense_output=True, args=(sin_phi,), events=fold)
 
     def jumps(theta, s, psi):
         eta = theta + 0.5 * math.pi
@@ -1260,7 +1263,7 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
         got = line_for(sw)
         return np.nan if got is None else got[1]
 
-    grid = list(np.logspace(-2.0, 2.0, 81))
+    grid = list(np.logspace(-2.0, 2.0, 41))
     values = [normal_jump(sw) for sw in grid]
     # Where the shear root appears or disappears between two grid points, move the grid point
     # that has none up to the edge of existence (bisection), so no root is lost there.
@@ -1268,7 +1271,7 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
         a, b = values[i], values[i + 1]
         if np.isfinite(a) != np.isfinite(b):
             lo, hi = (grid[i], grid[i + 1]) if np.isfinite(b) else (grid[i + 1], grid[i])
-            for _ in range(60):
+            for _ in range(40):
                 mid = 0.5 * (lo + hi)
                 if np.isfinite(normal_jump(mid)):
                     hi = mid
@@ -1278,11 +1281,17 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
                 grid[i + 1], values[i + 1] = hi, normal_jump(hi)
             else:
                 grid[i], values[i] = hi, normal_jump(hi)
+    brackets = [(grid[i], grid[i + 1]) for i in range(len(grid) - 1)
+                if np.isfinite(values[i]) and np.isfinite(values[i + 1]) and values[i] * values[i + 1] < 0.0]
+    accuracy["rtol"] = _RTOL
     roots = []
-    for i in range(len(grid) - 1):
-        a, b = values[i], values[i + 1]
-        if np.isfinite(a) and np.isfinite(b) and a * b < 0.0:
-            roots.append(brentq(normal_jump, grid[i], grid[i + 1], xtol=1e-15, rtol=1e-15))
+    for lo, hi in brackets:
+        # polish at full accuracy; widen slightly in case the coarse bracket moved
+        a, b = normal_jump(lo), normal_jump(hi)
+        while not (np.isfinite(a) and np.isfinite(b) and a * b < 0.0) and hi - lo < 1.0:
+            lo, hi = lo * 0.999, hi * 1.001
+            a, b = normal_jump(lo), normal_jump(hi)
+        roots.append(brentq(normal_jump, lo, hi, xtol=1e-15, rtol=1e-15))
     if not roots:
         raise ConvergenceError("the free-surface corner field could not be found (no root of the jump conditions)")
     s_wall = roots[0] if len(roots) == 1 else min(roots, key=lambda sw: abs(line_for(sw)[0] - theta_line0))
@@ -1291,3 +1300,70 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
     u = (s_wall, theta_line)
     return CornerField(phi=phi, psi_wall=psi_wall, psi_top=psi_top, top_factor=top_factor, theta_wall=theta_wall,
                        theta_line=float(u[1]), s_wall=float(u[0]), solution=sol)
+
+
+# ---------------------------------------------------------------------------------------------
+# The weightless zigzag hopper
+# ---------------------------------------------------------------------------------------------
+
+
+def weightless_hopper(theta_w, phi, phi_w, surcharge, top_width, outlet_width, state="passive"):
+    """The exact stress field of a weightless wedge hopper under a surcharge: straight lines, uniform regions.
+
+    With ``rho g = 0`` every region is a uniform state and every discontinuity straight
+    (physics notes, section 5).  Region 1 is the Rankine state of the flat top; at the top
+    corner the line that joins it to the wall state leaves at the angle of the uniform jump
+    (:func:`granflow.physics.vertex_jump`); it reflects at the axis into a line that joins the
+    wall region to the axis state, and so on, each vertex solved from the jump equations alone,
+    until a line crosses the outlet section.
+
+    Returns
+    -------
+    dict
+        ``regions``: list of ``{"p", "psi"}`` (region 1 first); ``lines``: list of
+        ``{"start", "end", "start_on", "end_on", "eta"}``.
+    """
+    from .physics import axis_psi, vertex_jump
+
+    passive = normalise_state(state) == PASSIVE
+    psi_top = 0.0 if passive else 0.5 * math.pi
+    p = surcharge / ((1.0 - math.sin(phi)) if passive else (1.0 + math.sin(phi)))
+    tan_w = math.tan(theta_w)
+    x_top = 0.5 * top_width / tan_w
+    x_out = 0.5 * outlet_width / tan_w
+    psi_b = {"wall": float(wall_psi(theta_w + 0.5 * math.pi, phi, phi_w, state, psi_top)),
+             "axis": axis_psi(state, psi_top)}
+    wall_up = (math.cos(theta_w), math.sin(theta_w))
+    regions = [{"p": p, "psi": psi_top}]
+    lines = []
+    vertex, on, start_on = (x_top, 0.5 * top_width), "wall", "corner"
+    orientation = (-1.0, -1.0) if passive else (-1.0, 1.0)
+    for _ in range(10000):
+        at_top = on == "wall" and start_on == "corner"
+
+        def inside(d, on=on, at_top=at_top):
+            if on == "wall":
+                return (wall_up[0] * d[1] - wall_up[1] * d[0] < -1e-12) and (not at_top or d[0] < -1e-12)
+            return d[1] > 1e-12
+
+        ratio, eta, d = vertex_jump(regions[-1]["psi"], psi_b[on], phi, inside, orientation)
+        regions.append({"p": regions[-1]["p"] * ratio, "psi": psi_b[on]})
+        # where the straight line meets the other boundary or the outlet section
+        ends = []
+        if on == "wall" and d[1] < 0.0:
+            ends.append((-vertex[1] / d[1], "axis"))
+        if on == "axis":
+            det = wall_up[0] * d[1] - wall_up[1] * d[0]
+            if det != 0.0:
+                lam = (vertex[0] * wall_up[1] - vertex[1] * wall_up[0]) / det
+                if lam > 0.0:
+                    ends.append((lam, "wall"))
+        if d[0] < 0.0:
+            ends.append(((x_out - vertex[0]) / d[0], "outlet"))
+        lam, end_on = min(ends)
+        end = (vertex[0] + lam * d[0], vertex[1] + lam * d[1])
+        lines.append({"start": vertex, "end": end, "start_on": start_on, "end_on": end_on, "eta": eta})
+        if end_on == "outlet":
+            break
+        vertex, on, start_on = end, end_on, end_on
+    return {"regions": regions, "lines": lines}

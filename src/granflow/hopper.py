@@ -18,7 +18,7 @@ from .errors import NumericalError, ParameterError
 from .interpolate import TriangulatedField
 from .net import CauchyData, DiscontinuityBoundary, LineBoundary, PlusSide, march
 from .physics import (CoulombLaw, axis_psi, corner_transition, downstream_direction, type_margin, uniform_jump,
-                      wall_psi, wall_tractions)
+                      vertex_jump, wall_psi, wall_tractions)
 from .problem import HopperProblem
 from .results import HopperResult
 
@@ -201,7 +201,7 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         if kind == "none":
             raise NumericalError(f"the state at the vertex of {name} already satisfies the {on} condition; "
                                  "no line starts there", name, vertex)
-        ratio, eta, d_line = _vertex_jump(law, plus_state, psi_b, inside, plus_orientation, name, vertex)
+        ratio, eta, d_line = vertex_jump(plus_state[1], psi_b, law.phi, inside, plus_orientation, name, vertex)
         p_minus = ratio * plus_state[0]
         corner_field = None
         if plus_state[0] == 0.0:
@@ -225,8 +225,15 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}")
         boundary = boundaries[on]
         left, right = (line, boundary) if data.reversed else (boundary, line)
-        net = march(law, data.orientation, data.row(True, True), left=left, right=right, stop=below_outlet,
-                    max_generations=MAX_GENERATIONS, name=name)
+
+        def below_outlet_and_line_ended(row, line=line):
+            # a line still above the outlet must first reach it (or another boundary)
+            if line.end_on is None and line.nodes[-1]["x"] >= hopper.x_out:
+                return None
+            return below_outlet(row)
+
+        net = march(law, data.orientation, data.row(True, True), left=left, right=right,
+                    stop=below_outlet_and_line_ended, max_generations=MAX_GENERATIONS, name=name)
         regions.append({"net": net, "left": left.name, "right": right.name, "orientation": data.orientation})
         lines.append({"line": line, "start_on": "corner" if k == 2 else on, "vertex": vertex})
         if line.end_on in ("axis", "wall"):
@@ -240,32 +247,6 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         raise NumericalError(f"more than {MAX_REGIONS} regions before the outlet", f"region {MAX_REGIONS + 1}")
     return {"law": law, "regions": regions, "lines": lines, "wall_psi": boundary_psi["wall"],
             "wall_vertex_states": wall_vertex_states}
-
-
-def _vertex_jump(law, plus_state, psi_minus, inside, plus_orientation, name, vertex):
-    """The straight discontinuity that joins the upstream state to the boundary state at a vertex.
-
-    Of the two roots of the uniform jump and the two senses of each, the line enters the
-    material, is spacelike for the upstream state and timelike for the boundary state.
-    Returns ``(p-/p+, eta, direction)``.
-    """
-    p_plus, psi_plus = plus_state
-    same = plus_orientation[0] == plus_orientation[1]
-    candidates = []
-    for eta, ratio in uniform_jump(1.0, psi_plus, psi_minus, law.phi):
-        zeta = eta + 0.5 * math.pi
-        if ratio <= 0.0:
-            continue
-        if type_margin(zeta, psi_plus, law.phi, same) <= 0.0 or type_margin(zeta, psi_minus, law.phi, same) >= 0.0:
-            continue
-        for sense in (1.0, -1.0):
-            d = (sense * math.cos(zeta), sense * math.sin(zeta))
-            if inside(d):
-                candidates.append((ratio, eta, d))
-    if len(candidates) != 1:
-        raise NumericalError(f"no unique admissible discontinuity leaves the vertex of {name} "
-                             f"({len(candidates)} candidates)", name, vertex)
-    return candidates[0]
 
 
 def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, name, corner_field=None):

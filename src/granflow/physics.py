@@ -332,3 +332,40 @@ def corner_transition(psi_plus, psi_boundary, boundary_dir, inside, phi, orienta
         if change * to_boundary > 0.0 and abs(change) < abs(to_boundary):
             return "fan", family
     return "discontinuity", entering[0][0]
+
+
+def vertex_jump(psi_plus, psi_minus, phi, inside, orientation, name="vertex", vertex=None):
+    """The straight discontinuity that joins an upstream state to a boundary state at a vertex.
+
+    Of the two roots of :func:`uniform_jump` and the two senses of each, the line enters the
+    material (``inside(direction)``), is spacelike for the upstream state and timelike for
+    the boundary state (both judged with the upstream net's ``orientation``).
+
+    Returns
+    -------
+    ratio, eta, direction
+        ``p-/p+``, the normal angle and the unit direction of the line from the vertex.
+
+    Raises
+    ------
+    NumericalError
+        If no unique admissible line exists.
+    """
+    from .errors import NumericalError
+
+    same = orientation[0] == orientation[1]
+    candidates = []
+    for eta, ratio in uniform_jump(1.0, psi_plus, psi_minus, phi):
+        zeta = eta + 0.5 * math.pi
+        if ratio <= 0.0:
+            continue
+        if type_margin(zeta, psi_plus, phi, same) <= 0.0 or type_margin(zeta, psi_minus, phi, same) >= 0.0:
+            continue
+        for sense in (1.0, -1.0):
+            d = (sense * math.cos(zeta), sense * math.sin(zeta))
+            if inside(d):
+                candidates.append((ratio, eta, d))
+    if len(candidates) != 1:
+        raise NumericalError(f"no unique admissible discontinuity leaves the vertex of {name} "
+                             f"({len(candidates)} candidates)", name, vertex)
+    return candidates[0]
