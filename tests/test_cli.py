@@ -97,7 +97,7 @@ def test_bad_parameters_exit_2_with_one_line(args, name, tmp_path):
 
 
 def test_numerical_failure_exits_1_with_one_line(tmp_path):
-    out = run("hopper", "--phi-w", "25", "--out", str(tmp_path / "x"))
+    out = run("hopper", "--top", "radial", "--phi-w", "25", "--out", str(tmp_path / "x"))
     assert out.returncode == 1
     lines = out.stderr.strip().splitlines()
     assert lines[-1].startswith("granflow: numerical failure") and "characteristic" in lines[-1]
@@ -118,14 +118,12 @@ def test_unwritable_output_folder(tmp_path):
     assert "out" in out.stderr
 
 
-def test_benchmark_reports_its_figures(monkeypatch):
-    import granflow.problem
-
-    monkeypatch.setattr(bench, "THROUGHPUT_RESOLUTION", 8)
-    monkeypatch.setattr(granflow.problem, "DEFAULT_RESOLUTION", 4)
-    figures = bench.run_benchmark(repeat=1)
+def test_benchmark_reports_its_figures():
+    figures = bench.run_benchmark(repeat=1, flat_resolutions=[6, 12], radial_resolutions=[4, 8],
+                                  throughput_resolution=8)
     assert figures["nodes_per_s"] > 0
-    assert [r["resolution"] for r in figures["hopper_radial"]] == [4, 8, 16, 32]
-    nodes = [r["nodes"] for r in figures["hopper_radial"]]
-    assert all(b > 3 * a for a, b in zip(nodes, nodes[1:]))
+    assert [r["resolution"] for r in figures["hopper"]] == [6, 12]
+    for key in ("hopper", "hopper_radial"):
+        nodes = [r["nodes"] for r in figures[key]]
+        assert nodes[1] > 3 * nodes[0]
     assert figures["help_seconds"] > 0 and figures["peak_memory_bytes"] > 0

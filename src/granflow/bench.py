@@ -4,9 +4,10 @@ Figures (medians of ``repeat`` runs):
 
 * ``nodes_per_s`` -- interior-node throughput of the march on a large radial-field run
   (``throughput_nodes`` nodes): nodes divided by the wall time of the march alone;
-* ``hopper_radial`` -- ``{resolution, nodes, seconds}`` of the whole radial-top hopper solve
-  (``solve_hopper``, no output files) at four resolutions doubling from the default;
-* ``peak_memory_bytes`` -- peak traced Python memory of the largest of those runs;
+* ``hopper`` -- ``{resolution, nodes, seconds}`` of the whole default (flat-top) hopper solve
+  (``solve_hopper``, no output files) at four doubling resolutions;
+* ``hopper_radial`` -- the same for the radial-top hopper, from the default resolution;
+* ``peak_memory_bytes`` -- peak traced Python memory of the largest flat-top run;
 * ``help_seconds`` -- wall time of a fresh ``granflow --help`` process (start-up).
 
 Timing is measured here, never in tests.
@@ -39,28 +40,44 @@ def _radial_march(resolution):
     from . import hopper
     from .problem import HopperProblem
 
-    problem = HopperProblem.from_inputs(top="radial", resolution=resolution)
+    problem = HopperProblem.from_inputs(top="radial", resolution=resolution)  # a single smooth region
     solution = hopper._solve_radial_top(problem)
     return solution["regions"][0]["net"].node_count
 
 
-def run_benchmark(repeat=3):
+def _hopper_runs(top, resolutions, repeat):
+    from .hopper import solve_hopper
+    from .problem import HopperProblem
+
+    runs = []
+    for resolution in resolutions:
+        problem = HopperProblem(top=top, resolution=resolution)
+        seconds, result = _median_time(lambda: solve_hopper(problem), repeat)
+        runs.append({"resolution": resolution, "nodes": result.summary["nodes"], "seconds": seconds})
+    return runs
+
+
+def run_benchmark(repeat=3, flat_resolutions=None, radial_resolutions=None, throughput_resolution=None):
+    """Measure and return the figures (see the module docstring).
+
+    ``flat_resolutions`` default to 12, 24, 48, 96 (the default flat-top hopper, doubling),
+    ``radial_resolutions`` to the default resolution and three doublings.
+    """
     from .hopper import solve_hopper
     from .problem import DEFAULT_RESOLUTION, HopperProblem
 
-    solve_hopper(HopperProblem(resolution=DEFAULT_RESOLUTION))  # warm-up: imports, caches
+    flat_resolutions = flat_resolutions or [12, 24, 48, 96]
+    radial_resolutions = radial_resolutions or [DEFAULT_RESOLUTION * 2 ** k for k in range(4)]
+    throughput_resolution = throughput_resolution or THROUGHPUT_RESOLUTION
+    solve_hopper(HopperProblem(resolution=flat_resolutions[0]))  # warm-up: imports, caches
     # Throughput: the march timed with its data preparation (shooting the radial field), a
     # fixed cost that the large run makes negligible.
-    seconds, nodes = _median_time(lambda: _radial_march(THROUGHPUT_RESOLUTION), repeat)
+    seconds, nodes = _median_time(lambda: _radial_march(throughput_resolution), repeat)
     figures = {"nodes_per_s": nodes / seconds, "throughput_nodes": nodes,
-               "throughput_resolution": THROUGHPUT_RESOLUTION}
-    runs = []
-    for k in range(4):
-        resolution = DEFAULT_RESOLUTION * 2 ** k
-        problem = HopperProblem(resolution=resolution)
-        seconds, result = _median_time(lambda: solve_hopper(problem), repeat)
-        runs.append({"resolution": resolution, "nodes": result.summary["nodes"], "seconds": seconds})
-    figures["hopper_radial"] = runs
+               "throughput_resolution": throughput_resolution}
+    figures["hopper"] = _hopper_runs("flat", flat_resolutions, repeat)
+    figures["hopper_radial"] = _hopper_runs("radial", radial_resolutions, repeat)
+    runs = figures["hopper"]
     tracemalloc.start()
     solve_hopper(HopperProblem(resolution=runs[-1]["resolution"]))
     figures["peak_memory_bytes"] = tracemalloc.get_traced_memory()[1]

@@ -52,6 +52,28 @@ def _region_of(result, x, y):
     return region
 
 
+def sample(result, x, y):
+    """``(p, psi, region)`` at points ``(x, y)`` inside the hopper, from the region containing each.
+
+    Piecewise-linear on each region's net; needs a result returned by ``solve_hopper``.
+    """
+    from .interpolate import TriangulatedField
+
+    if result.solution is None:
+        raise ValueError("sampling needs a result returned by solve_hopper (not a loaded one)")
+    x = np.atleast_1d(np.asarray(x, dtype=float))
+    y = np.atleast_1d(np.asarray(y, dtype=float))
+    regions = _region_of(result, x, y)
+    cache = result.solution.setdefault("_interpolators", {})
+    p = np.empty_like(x)
+    psi = np.empty_like(x)
+    for j, (xv, yv, reg) in enumerate(zip(x, y, regions)):
+        if reg not in cache:
+            cache[reg] = TriangulatedField(result.solution["regions"][reg - 1]["net"], name=f"region {reg}")
+        p[j], psi[j], _, _ = cache[reg].p_psi(xv, yv)
+    return p, psi, regions
+
+
 def section_force(result, x_cut, pieces=64):
     """Vertical compressive force on the horizontal section ``x = x_cut``, full width, N/m.
 
@@ -59,10 +81,6 @@ def section_force(result, x_cut, pieces=64):
     region's net) and integrated by 4-point Gauss rules on ``pieces`` intervals between the
     points where lines cross the section, where it jumps.
     """
-    from .interpolate import TriangulatedField
-
-    if result.solution is None:
-        raise ValueError("section_force needs a result returned by solve_hopper (not a loaded one)")
     theta_w = math.radians(result.inputs["theta_w"])
     phi = math.radians(result.inputs["phi"])
     y_wall = x_cut * math.tan(theta_w)
@@ -77,7 +95,6 @@ def section_force(result, x_cut, pieces=64):
             cuts.append(float(ly[i] + w * (ly[i + 1] - ly[i])))
         k += 1
     cuts = np.unique(np.clip(cuts, 0.0, y_wall))
-    interpolators = {}
     total = 0.0
     for a, b in zip(cuts[:-1], cuts[1:]):
         edges = np.linspace(a, b, pieces + 1)
@@ -85,16 +102,9 @@ def section_force(result, x_cut, pieces=64):
         half = 0.5 * (edges[1:] - edges[:-1])
         ys = (mids[:, None] + half[:, None] * _GAUSS_X[None, :]).ravel()
         weights = (half[:, None] * _GAUSS_W[None, :]).ravel()
-        regions = _region_of(result, np.full_like(ys, x_cut), ys)
-        values = np.empty_like(ys)
-        for j, (yv, reg) in enumerate(zip(ys, regions)):
-            if reg not in interpolators:
-                net = result.solution["regions"][reg - 1]["net"]
-                interpolators[reg] = TriangulatedField(net, name=f"region {reg}")
-            p, psi, _, _ = interpolators[reg].p_psi(x_cut, yv)
-            sxx, _, _ = stress_from_p_psi(p, psi, phi)
-            values[j] = -sxx
-        total += float(weights @ values)
+        p, psi, _ = sample(result, np.full_like(ys, x_cut), ys)
+        sxx, _, _ = stress_from_p_psi(p, psi, phi)
+        total += float(weights @ -sxx)
     return 2.0 * total
 
 

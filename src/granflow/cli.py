@@ -30,8 +30,9 @@ def _hopper_options(p):
     from .problem import DEFAULT_RESOLUTION, TOPS
 
     g = p.add_argument_group("hopper (SI units, angles in degrees)")
-    g.add_argument("--top", choices=TOPS, default="radial",
-                   help="top boundary: 'radial' = arc r=R carrying the Jenike radial field (default: %(default)s)")
+    g.add_argument("--top", choices=TOPS, default="flat",
+                   help="top boundary: 'flat' = horizontal surface with --surcharge; 'radial' = arc r=R carrying "
+                   "the Jenike radial field, discharge only (default: %(default)s)")
     g.add_argument("--theta-w", type=float, default=23.0, help="wall half-angle from vertical, deg (default: %(default)s)")
     g.add_argument("--phi", type=float, default=30.0, help="internal friction angle, deg, in (0, 90) (default: %(default)s)")
     g.add_argument("--phi-w", type=float, default=11.5,
@@ -63,6 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
     _hopper_options(hop)
     hop.add_argument("--out", default="granflow-results", help="results folder (default: %(default)s)")
     hop.add_argument("--json", action="store_true", help="print summary.json to standard output")
+    hop.add_argument("--no-figures", action="store_true", help="do not draw mesh.png, stress.png, wall_pressure.png")
 
     rad = sub.add_parser("radial", help="the Jenike radial stress field of a wedge hopper",
                          description="Shoot the Jenike radial stress field p = rho g r s(theta), psi(theta) "
@@ -119,13 +121,16 @@ def _cmd_hopper(args) -> int:
         print(f"granflow: notice: phi_w = {problem.geometry.phi_w:g} >= phi = {problem.material.phi:g}: "
               "fully rough wall (the material shears along it)", file=sys.stderr)
     result = solve_hopper(problem)
-    folder = result.save(args.out)
+    folder = result.save(args.out, figures=not args.no_figures)
     if args.json:
         print(json.dumps(result.summary, indent=2))
     else:
         s = result.summary
         print(f"{result.message}: {s['nodes']} nodes in {s['regions']} region(s), {s['runtime_s']:.3f} s")
         print(f"wall normal stress: max {s['wall_sigma_n_max']:.6g} Pa, mean {s['wall_sigma_n_mean']:.6g} Pa")
+        if s["discontinuities"]:
+            print(f"{len(s['discontinuities'])} stress discontinuities, from the top corner to the "
+                  f"{s['discontinuities'][-1]['end_on']}")
         print(f"results written to {folder}/")
     return 0
 
@@ -199,10 +204,11 @@ def _cmd_bench(args) -> int:
     else:
         print(f"interior-node throughput: {figures['nodes_per_s']:.4g} nodes/s "
               f"({figures['throughput_nodes']} nodes)")
-        print("radial-top hopper (stress):")
-        for r in figures["hopper_radial"]:
-            print(f"  resolution {r['resolution']:>5}: {r['nodes']:>9} nodes  {r['seconds']:.4f} s  "
-                  f"{r['seconds'] / r['nodes'] * 1e6:.3f} us/node")
+        for key, title in (("hopper", "default flat-top hopper (stress)"), ("hopper_radial", "radial-top hopper (stress)")):
+            print(f"{title}:")
+            for r in figures[key]:
+                print(f"  resolution {r['resolution']:>5}: {r['nodes']:>9} nodes  {r['seconds']:.4f} s  "
+                      f"{r['nodes'] / r['seconds']:.4g} nodes/s")
         print(f"peak memory of the largest run: {figures['peak_memory_bytes'] / 1e6:.1f} MB")
         print(f"granflow --help: {figures['help_seconds']:.3f} s")
     return 0

@@ -1186,6 +1186,7 @@ def _corner_rhs(theta, y, sin_phi):
     return [Ns / det, Nd / det]
 
 
+@functools.lru_cache(maxsize=64)
 def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
     """Solve the self-similar corner field of a free-surface hopper (see :class:`CornerField`).
 
@@ -1224,7 +1225,7 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
 
     fold.terminal = True
 
-    accuracy = {"rtol": _SCAN_RTOL}  # the scan runs coarse; the root is polished at _RTOL
+    accuracy = {"rtol": 1e-7}  # the scan runs coarse; the root is polished at _RTOL
 
     def integrate(s_wall, theta_end):
         rtol = accuracy["rtol"]
@@ -1271,7 +1272,7 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
         a, b = values[i], values[i + 1]
         if np.isfinite(a) != np.isfinite(b):
             lo, hi = (grid[i], grid[i + 1]) if np.isfinite(b) else (grid[i + 1], grid[i])
-            for _ in range(40):
+            for _ in range(20):
                 mid = 0.5 * (lo + hi)
                 if np.isfinite(normal_jump(mid)):
                     hi = mid

@@ -446,6 +446,9 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             raise NumericalError(f"non-finite values in the field array {name!r}")
     result = HopperResult(0, summary["message"], problem.inputs(), summary, field, wall)
     result.solution = solution
+    from .checks import section_force
+
+    summary["outlet_force"] = section_force(result, x_out)
     return result
 
 

@@ -219,8 +219,17 @@ class TriangulatedField:
             simplex = int(self.tri.find_simplex(point))
             if simplex < 0:
                 simplex = self._nearby_simplex(point)
-        transform = self.tri.transform[simplex]
-        bary = transform[:2] @ (point - transform[2])
-        weights = np.array([bary[0], bary[1], 1.0 - bary[0] - bary[1]])
-        vals = weights @ self.values[self.tri.simplices[simplex]]
-        return float(vals[0]), float(vals[1]), None, simplex
+        # barycentric coordinates (scalar arithmetic: this runs inside Newton iterations)
+        (t00, t01), (t10, t11), (rx, ry) = self._transform(simplex)
+        dx, dy = x - rx, y - ry
+        b0 = t00 * dx + t01 * dy
+        b1 = t10 * dx + t11 * dy
+        b2 = 1.0 - b0 - b1
+        (p0, s0), (p1, s1), (p2, s2) = self._corner_values(simplex)
+        return b0 * p0 + b1 * p1 + b2 * p2, b0 * s0 + b1 * s1 + b2 * s2, None, simplex
+
+    def _transform(self, simplex):
+        return self.tri.transform[simplex].tolist()
+
+    def _corner_values(self, simplex):
+        return self.values[self.tri.simplices[simplex]].tolist()

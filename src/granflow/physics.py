@@ -218,21 +218,18 @@ class CoulombLaw:
         if not (self.unit_weight >= 0.0) or not np.isfinite(self.unit_weight):
             raise ParameterError("density", f"unit weight rho*g must be >= 0, got {self.unit_weight!r}")
 
-    @property
-    def eps(self) -> float:
-        return float(eps_angle(self.phi))
-
-    @property
-    def tan_phi(self) -> float:
-        return float(np.tan(self.phi))
+        # derived constants, fixed with the (frozen) law
+        object.__setattr__(self, "eps", 0.25 * math.pi + 0.5 * self.phi)
+        object.__setattr__(self, "tan_phi", math.tan(self.phi))
+        object.__setattr__(self, "_gravity", self.unit_weight / math.cos(self.phi))
 
     def alpha_source(self, x, y, p, psi):
         """``S_alpha`` in ``dp + 2 p tan(phi) dpsi = S_alpha ds`` along alpha (eq. 8)."""
-        return -(self.unit_weight / np.cos(self.phi)) * np.sin(psi + self.eps)
+        return -self._gravity * np.sin(psi + self.eps)
 
     def beta_source(self, x, y, p, psi):
         """``S_beta`` in ``dp - 2 p tan(phi) dpsi = S_beta ds`` along beta (eq. 9)."""
-        return (self.unit_weight / np.cos(self.phi)) * np.sin(psi - self.eps)
+        return self._gravity * np.sin(psi - self.eps)
 
 
 def uniform_jump(p_plus, psi_plus, psi_minus, phi):

@@ -131,8 +131,9 @@ class HopperProblem:
     material : Material
     geometry : WedgeHopper
     top : str
-        ``radial``: a top arc ``r = R`` through the top corners carrying the Jenike radial
-        stress field as Cauchy data (the verification problem).
+        ``flat`` (default): a horizontal top surface at the height of the top corners carrying
+        ``surcharge``; ``radial``: a top arc ``r = R`` through the top corners carrying the
+        Jenike radial stress field as Cauchy data (the verification problem, discharge only).
     state : str
         ``discharge`` (passive) or ``filling`` (active).
     surcharge : float
@@ -144,7 +145,7 @@ class HopperProblem:
 
     material: Material = field(default_factory=Material)
     geometry: WedgeHopper = field(default_factory=WedgeHopper)
-    top: str = "radial"
+    top: str = "flat"
     state: str = "discharge"
     surcharge: float = 0.0
     resolution: int = DEFAULT_RESOLUTION

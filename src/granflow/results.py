@@ -59,8 +59,11 @@ class HopperResult:
     #: The solver's internal objects (nets, lines); not saved, ``None`` after :func:`load`.
     solution: dict | None = dataclass_field(default=None, repr=False, compare=False)
 
-    def save(self, path) -> Path:
-        """Write the results folder ``path`` atomically (replacing an existing one whole)."""
+    def save(self, path, figures=True) -> Path:
+        """Write the results folder ``path`` atomically (replacing an existing one whole).
+
+        ``figures=False`` skips the PNG figures (:mod:`granflow.plotting`).
+        """
         target = Path(path)
         parent = target.resolve().parent
         try:
@@ -74,6 +77,10 @@ class HopperResult:
             os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private; results are ordinary files
             np.savez_compressed(staging / "field.npz", **self.field)
             _write_csv(staging / "wall.csv", self.wall, WALL_COLUMNS)
+            if figures:
+                from .plotting import save_figures
+
+                save_figures(self, staging)
             with open(staging / "summary.json", "w", encoding="utf-8") as fh:
                 json.dump(self.summary, fh, indent=2, allow_nan=False)
                 fh.write("\n")
