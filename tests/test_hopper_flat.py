@@ -1,0 +1,208 @@
+"""The flat-top hopper with stress discontinuities (reference paper section 4, physics notes section 5)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import granflow
+from granflow import checks, exact
+from granflow.errors import NumericalError, ParameterError
+
+
+@pytest.fixture(scope="module")
+def default_run():
+    # the default case at a coarse resolution (free surface, discharge)
+    return granflow.solve_hopper(resolution=12)
+
+
+@pytest.fixture(scope="module")
+def surcharged_run():
+    return granflow.solve_hopper(resolution=12, surcharge=2000.0)
+
+
+@pytest.fixture(scope="module")
+def filling_run():
+    return granflow.solve_hopper(resolution=12, state="filling", surcharge=1000.0)
+
+
+def _lines(result):
+    return result.summary["discontinuities"]
+
+
+@pytest.mark.parametrize("state", ["discharge", "filling"])
+def test_weightless_hopper_is_the_closed_form_zigzag(state):
+    inputs = dict(theta_w=23.0, phi=30.0, phi_w=11.5, top_width=2.0, outlet_width=0.2)
+    result = granflow.solve_hopper(density=0.0, surcharge=1000.0, resolution=8, state=state, **inputs)
+    ref = exact.weightless_hopper(math.radians(23.0), math.radians(30.0), math.radians(11.5), 1000.0, 2.0, 0.2, state)
+    lines = _lines(result)
+    assert len(lines) == len(ref["lines"]) >= 2
+    for k, (line, expected) in enumerate(zip(lines, ref["lines"]), start=1):
+        assert line["end_on"] == expected["end_on"] and line["start_on"] == expected["start_on"]
+        np.testing.assert_allclose(line["end"], expected["end"], rtol=0, atol=1e-9 * 2.0)
+        # straight: every node on the chord from start to end
+        x, y = result.field[f"disc{k}_x"], result.field[f"disc{k}_y"]
+        (x0, y0), (x1, y1) = line["start"], line["end"]
+        distance = np.abs((x1 - x0) * (y - y0) - (y1 - y0) * (x - x0)) / math.hypot(x1 - x0, y1 - y0)
+        assert np.max(distance) < 1e-9
+    f = result.field
+    for region, expected in enumerate(ref["regions"], start=1):
+        sel = f["region"] == region
+        assert sel.any()
+        np.testing.assert_allclose(f["p"][sel], expected["p"], rtol=1e-9)
+
+
+def test_default_case_zigzags_to_the_outlet(default_run):
+    lines = _lines(default_run)
+    assert len(lines) >= 6
+    assert lines[0]["start_on"] == "corner" and lines[0]["end_on"] == "axis"
+    for a, b in zip(lines, lines[1:]):
+        assert b["start_on"] == a["end_on"] and b["start"] == a["end"]
+        assert {a["end_on"], b["end_on"]} <= {"axis", "wall", "outlet"}
+    assert lines[-1]["end_on"] == "outlet"
+    for line in lines:
+        assert line["family"] in ("alpha", "beta")
+        assert 0.0 < line["min_type_margin_deg"] < 45.0
+    # reflection points approach a constant ratio per cycle (self-similar toward the apex)
+    wall_points = [line["end"][0] for line in lines if line["end_on"] == "wall"]
+    ratios = np.array(wall_points[1:]) / np.array(wall_points[:-1])
+    assert np.ptp(ratios[-2:]) < 0.02
+
+
+def test_wall_pressure_is_saw_toothed(default_run):
+    w = default_run.wall
+    walls = [line["end"] for line in _lines(default_run) if line["end_on"] == "wall"]
+    assert walls
+    for x_meet, y_meet in walls:
+        at = np.flatnonzero(np.isclose(w["x"], x_meet, rtol=0, atol=1e-12))
+        assert at.size == 2, "one row per side where a line meets the wall"
+        upper, lower = at
+        assert w["region"][upper] < w["region"][lower]
+        assert w["sigma_n"][upper] > w["sigma_n"][lower]  # the tooth drops at the line
+    # it rises with depth in the first wall region, from zero at the free-surface corner
+    first = w["region"] == 2
+    assert w["sigma_n"][0] == 0.0
+    assert np.all(np.diff(w["sigma_n"][first]) >= 0)
+
+
+@pytest.mark.parametrize("run", ["default_run", "surcharged_run", "filling_run"])
+def test_traction_is_continuous_on_every_line(run, request):
+    result = request.getfixturevalue(run)
+    for k in range(1, len(_lines(result)) + 1):
+        normal, shear = checks.traction_jumps(result, k)
+        assert normal < 1e-9 and shear < 1e-9
+        assert np.all(result.field[f"disc{k}_p_plus"] > 0) and np.all(result.field[f"disc{k}_p_minus"] > 0)
+        eta = result.field[f"disc{k}_eta"]
+        assert np.all((eta > -math.pi / 2) & (eta <= math.pi / 2))
+
+
+@pytest.mark.parametrize("run", ["default_run", "surcharged_run", "filling_run"])
+def test_wall_friction_holds_on_every_wall_row(run, request):
+    result = request.getfixturevalue(run)
+    ratio = checks.wall_friction_ratio(result)
+    np.testing.assert_allclose(ratio, math.tan(math.radians(11.5)), rtol=1e-12)
+
+
+def test_vertical_equilibrium_converges():
+    residuals = []
+    for n in (12, 24):
+        result = granflow.solve_hopper(resolution=n, surcharge=1000.0)
+        x_top = result.summary["x_top"]
+        residuals.append([abs(checks.vertical_balance(result, f * x_top)) for f in (0.8, 0.5, 0.2)])
+    coarse, fine = np.array(residuals)
+    assert np.all(coarse < 1e-3)
+    assert np.all(fine < coarse / 2.5)  # second order would be a factor 4
+
+
+@pytest.mark.parametrize("run", ["default_run", "filling_run"])
+def test_outlet_force_closes_the_balance(run, request):
+    result = request.getfixturevalue(run)
+    s = result.summary
+    x_out = s["x_outlet"]
+    inp = result.inputs
+    weight = inp["density"] * inp["g"] * (s["x_top"] ** 2 - x_out ** 2) * math.tan(math.radians(inp["theta_w"]))
+    load = inp["surcharge"] * inp["top_width"]
+    theta_w = math.radians(inp["theta_w"])
+    wall = 2.0 * (s["wall_force_normal"] * math.sin(theta_w) + s["wall_force_shear"] * math.cos(theta_w))
+    assert s["outlet_force"] > 0.0
+    assert abs(weight + load - wall - s["outlet_force"]) < 2e-3 * (weight + load)
+
+
+def test_free_surface_corner_region_is_self_similar(default_run):
+    """Physics notes, section 5: with q0 = 0 the first line is straight and region 2 scales with r."""
+    f = default_run.field
+    x, y = f["disc1_x"], f["disc1_y"]
+    (x0, y0), (x1, y1) = default_run.summary["discontinuities"][0]["start"], default_run.summary["discontinuities"][0]["end"]
+    distance = np.abs((x1 - x0) * (y - y0) - (y1 - y0) * (x - x0)) / math.hypot(x1 - x0, y1 - y0)
+    assert np.max(distance) < 1e-3 * math.hypot(x1 - x0, y1 - y0)
+    # p / (rho g r) on the minus side of the line is the corner field's s(theta_line), to the
+    # net's discretisation error at this coarse resolution (the refinement test shrinks it)
+    corner = _corner_field()
+    s_line = corner.s_psi(corner.theta_line)[0]
+    r = np.hypot(x - x0, y - y0)
+    ratio = f["disc1_p_minus"][1:] / (1500.0 * 9.81 * r[1:])
+    assert np.max(np.abs(ratio / s_line - 1.0)) < 3e-3
+
+
+def _corner_field():
+    from granflow.physics import vertex_jump, wall_psi
+
+    theta_w, phi = math.radians(23.0), math.radians(30.0)
+    psi_w = float(wall_psi(theta_w + math.pi / 2, phi, math.radians(11.5), "passive"))
+    inside = lambda d: (math.cos(theta_w) * d[1] - math.sin(theta_w) * d[0] < 0) and d[0] < 0
+    _, _, d = vertex_jump(0.0, psi_w, phi, inside, (-1.0, -1.0))
+    return exact.free_surface_corner(theta_w, phi, psi_w, "passive", math.atan2(d[1], d[0]))
+
+
+def _corner_exact_c1():
+    corner = _corner_field()
+    x_top = 1.0 / math.tan(math.radians(23.0))
+    lam = -1.0 / math.sin(corner.theta_line)
+    return x_top + lam * math.cos(corner.theta_line)
+
+
+@pytest.mark.slow
+def test_refinement_converges_with_observed_order():
+    """Line meeting points and wall pressure at fixed heights converge under refinement."""
+    c1_exact = _corner_exact_c1()
+    runs = [granflow.solve_hopper(resolution=n) for n in (12, 24, 48)]
+    c1 = np.array([r.summary["discontinuities"][0]["end"][0] for r in runs])
+    err = np.abs(c1 - c1_exact)
+    order_c1 = math.log2(err[0] / err[1]), math.log2(err[1] / err[2])
+    print("C1 errors", err, "observed orders", order_c1)
+    assert err[2] < 1e-4 and min(order_c1) > 1.3
+    # the wall meeting point W2 and the wall pressure at fixed heights inside the wall regions
+    w2 = np.array([r.summary["discontinuities"][1]["end"][0] for r in runs])
+    heights = [2.0, 1.6, 0.9]
+    sig = np.array([[np.interp(h, r.wall["x"][::-1], r.wall["sigma_n"][::-1]) for h in heights] for r in runs])
+    for name, values in (("W2", w2[:, None]), ("sigma_n", sig)):
+        d1, d2 = np.abs(values[0] - values[1]), np.abs(values[1] - values[2])
+        order = np.log2(d1 / d2)
+        print(name, "observed order", order)
+        assert np.all(order > 1.3)
+
+
+def test_weightless_run_without_surcharge_is_a_bad_parameter():
+    with pytest.raises(ParameterError, match="surcharge"):
+        granflow.solve_hopper(density=0.0, surcharge=0.0)
+
+
+def test_too_coarse_net_fails_with_a_located_numerical_error():
+    with pytest.raises(NumericalError) as info:
+        granflow.solve_hopper(resolution=4)
+    assert "region" in str(info.value) and info.value.point is not None
+
+
+def test_results_folder_holds_the_lines(tmp_path, surcharged_run):
+    folder = surcharged_run.save(tmp_path / "run", figures=True)
+    for name in ("summary.json", "wall.csv", "field.npz", "mesh.png", "stress.png", "wall_pressure.png"):
+        assert (folder / name).is_file()
+    again = granflow.load(folder)
+    lines = again.summary["discontinuities"]
+    for k, line in enumerate(lines, start=1):
+        assert set(line) >= {"family", "start", "end", "start_on", "end_on", "min_type_margin_deg"}
+        for key in ("x", "y", "eta", "p_plus", "psi_plus", "p_minus", "psi_minus"):
+            assert again.field[f"disc{k}_{key}"].size == line["nodes"]
+    for key in ("wall_force_normal", "wall_force_shear", "outlet_force"):
+        assert again.summary[key] > 0.0
+    np.testing.assert_allclose(again.summary["wall_force_normal"], np.trapezoid(again.wall["sigma_n"], again.wall["s"]))
