@@ -155,10 +155,9 @@ def _corner_field():
 
 
 def _corner_exact_c1():
-    corner = _corner_field()
-    x_top = 1.0 / math.tan(math.radians(23.0))
-    lam = -1.0 / math.sin(corner.theta_line)
-    return x_top + lam * math.cos(corner.theta_line)
+    from granflow.verify import free_surface_line_end
+
+    return free_surface_line_end()
 
 
 @pytest.mark.slow

@@ -444,12 +444,48 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
     for name, values in field.items():
         if values.dtype.kind == "f" and not np.all(np.isfinite(values)):
             raise NumericalError(f"non-finite values in the field array {name!r}")
+    summary["wall_teeth"] = _wall_teeth(problem, wall)
     result = HopperResult(0, summary["message"], problem.inputs(), summary, field, wall)
     result.solution = solution
     from .checks import section_force
 
     summary["outlet_force"] = section_force(result, x_out)
     return result
+
+
+def _wall_teeth(problem: HopperProblem, wall: dict) -> list:
+    """Per wall region: the wall stress against the Jenike radial field's (discharge only).
+
+    For each stretch of wall in one region (a tooth of the saw-toothed wall pressure) the peak,
+    trough and mean (over the wall length) of ``sigma_n`` divided by the radial field's
+    ``rho g r sigma_n/(rho g r)`` at the same height.  Empty when no radial field exists (or for
+    the filling state, where there is none).
+    """
+    if not problem.passive or problem.material.unit_weight == 0.0:
+        return []
+    geo = problem.geometry
+    try:
+        field = exact.radial_field(geo.theta_w_rad, problem.material.phi_rad, geo.phi_w_rad)
+    except ParameterError:
+        return []
+    r = np.hypot(wall["x"], wall["y"])
+    reference = problem.material.unit_weight * r * field.wall_stress_ratio
+    teeth = []
+    for region in np.unique(wall["region"]):
+        sel = np.flatnonzero(wall["region"] == region)
+        if sel.size < 2:
+            continue
+        ratio = wall["sigma_n"][sel] / reference[sel]
+        s = wall["s"][sel]
+        teeth.append({
+            "region": int(region),
+            "x_top": float(wall["x"][sel[0]]),
+            "x_bottom": float(wall["x"][sel[-1]]),
+            "peak_ratio": float(np.max(ratio)),
+            "trough_ratio": float(np.min(ratio)),
+            "mean_ratio": float(np.trapezoid(wall["sigma_n"][sel], s) / np.trapezoid(reference[sel], s)),
+        })
+    return teeth
 
 
 def _line_type_margins(arrays, phi, plus_orientation, minus_orientation):

@@ -67,4 +67,37 @@ def run_verification():
     r_axis = result.field["x"][k]
     add("radial-top hopper (Jenike field)", "p on the axis, lowest node",
         unit_weight * r_axis * field.s_axis, result.field["p"][k])
+    from .hopper import solve_hopper
+
+    weightless = solve_hopper(density=0.0, surcharge=1000.0, resolution=8)
+    ref = exact.weightless_hopper(math.radians(23.0), math.radians(30.0), math.radians(11.5), 1000.0, 2.0, 0.2)
+    add("weightless zigzag hopper", "line 1 meets the axis at x", ref["lines"][0]["end"][0],
+        weightless.summary["discontinuities"][0]["end"][0])
+    add("weightless zigzag hopper", "line 4 meets the wall at x", ref["lines"][3]["end"][0],
+        weightless.summary["discontinuities"][3]["end"][0])
+    region = weightless.field["region"] == 4
+    add("weightless zigzag hopper", "p in region 4", ref["regions"][3]["p"], float(np.mean(weightless.field["p"][region])))
+    default = solve_hopper()
+    add("free-surface corner (self-similar)", "line 1 meets the axis at x", free_surface_line_end(),
+        default.summary["discontinuities"][0]["end"][0])
     return rows
+
+
+def free_surface_line_end(theta_w=23.0, phi=30.0, phi_w=11.5, top_width=2.0):
+    """Height where the first line of a free-surface hopper meets the axis, from the corner field.
+
+    With no surcharge the line is the straight ray of :func:`granflow.exact.free_surface_corner`.
+    """
+    from .physics import vertex_jump, wall_psi
+
+    tw, ph = math.radians(theta_w), math.radians(phi)
+    psi_w = float(wall_psi(tw + math.pi / 2, ph, math.radians(phi_w), "passive"))
+
+    def inside(d):
+        return (math.cos(tw) * d[1] - math.sin(tw) * d[0] < 0) and d[0] < 0
+
+    _, _, d = vertex_jump(0.0, psi_w, ph, inside, (-1.0, -1.0))
+    corner = exact.free_surface_corner(tw, ph, psi_w, "passive", math.atan2(d[1], d[0]))
+    half = 0.5 * top_width
+    lam = -half / math.sin(corner.theta_line)
+    return half / math.tan(tw) + lam * math.cos(corner.theta_line)
