@@ -127,3 +127,12 @@ def test_benchmark_reports_its_figures():
         nodes = [r["nodes"] for r in figures[key]]
         assert nodes[1] > 3 * nodes[0]
     assert figures["help_seconds"] > 0 and figures["peak_memory_bytes"] > 0
+
+
+def test_region_that_cannot_be_built_exits_1_and_writes_nothing(tmp_path):
+    out = run("hopper", "--resolution", "4", "--no-figures", "--out", str(tmp_path / "x"))
+    assert out.returncode == 1
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "region" in lines[0] and "x=" in lines[0]
+    assert not (tmp_path / "x").exists()
+    assert not any(tmp_path.iterdir())  # no half-written staging folder either

@@ -63,3 +63,37 @@ def test_corrector_that_does_not_converge_is_reported():
     b = (np.array([0.0]), np.array([0.1]), np.array([1.1e4]), np.array([0.1]))
     with pytest.raises(ConvergenceError, match="did not converge"):
         unitprocess.interior_nodes(law, (-1.0, -1.0), a, b, max_iter=1)
+
+
+def test_lancellotta_wall_fan_and_its_discontinuity_approximation():
+    """A fan at the top of a frictional wall (physics notes, section 6), and fans replaced by jumps."""
+    import math
+
+    from granflow import exact
+    from granflow.physics import corner_transition
+
+    run = cases.lancellotta_fan(30.0, 15.0, fan_intervals=100)
+    assert run.exact == pytest.approx(4.2877, abs=1e-4)
+    assert run.max_rel_error < 2e-6
+    phi, delta = math.radians(30.0), math.radians(15.0)
+    assert exact.lancellotta_jumps_kp(phi, delta, 1) == pytest.approx(4.2185, abs=1e-4)
+    assert exact.lancellotta_jumps_kp(phi, delta, 5) == pytest.approx(4.2848, abs=1e-4)
+    assert abs(exact.lancellotta_jumps_kp(phi, delta, 200) - run.exact) < 1e-5
+    # the corner criterion sees the fan here, and the jump at a hopper's top corner
+    theta = 0.5 * (math.asin(math.sin(delta) / math.sin(phi)) + delta)
+    material = lambda d: d[1] > 0 and d[0] < 0
+    assert corner_transition(0.0, theta, (-1.0, 0.0), material, phi, (-1.0, -1.0))[0] == "fan"
+    assert corner_transition(0.0, -theta, (-1.0, 0.0), material, phi, (-1.0, -1.0))[0] == "discontinuity"
+
+
+def test_hopper_top_corner_needs_a_discontinuity():
+    import math
+
+    from granflow.physics import corner_transition, wall_psi
+
+    for theta_w_deg in (5.0, 23.0, 45.0):
+        tw, phi = math.radians(theta_w_deg), math.radians(30.0)
+        psi_w = float(wall_psi(tw + math.pi / 2, phi, math.radians(11.5), "passive"))
+        inside = lambda d: (math.cos(tw) * d[1] - math.sin(tw) * d[0] < 0) and d[0] < 0
+        kind, family = corner_transition(0.0, psi_w, (-math.cos(tw), -math.sin(tw)), inside, phi, (-1.0, -1.0))
+        assert (kind, family) == ("discontinuity", "beta")

@@ -89,6 +89,29 @@ def rankine_goursat(phi_deg=30.0, unit_weight=1500 * 9.81, surcharge=1000.0, nod
                    float(max(np.max(err), np.max(np.abs(f["psi"])))), [net])
 
 
+def _edge_fan(phi, p_a, psi_end, surface_direction, fan_intervals, ray_nodes, name):
+    """Rankine zone (psi = 0) beside an edge at the origin, a centred fan of alpha rays turning psi
+    to ``psi_end``, and the straight boundary through the edge along ``surface_direction`` on
+    which ``psi = psi_end`` (weightless).  Returns the net and the nodes on that boundary.
+    """
+    law = CoulombLaw(phi, 0.0)
+    eps = law.eps
+    spacing = 1.0 / ray_nodes
+    b = np.arange(1, ray_nodes + 1)
+    ray_x, ray_y = -b * spacing * math.cos(eps), b * spacing * math.sin(eps)
+    fx, fy, fp, fpsi = fan_nodes(law, 0.0, 0.0, p_a, 0.0, psi_end, fan_intervals, "alpha")
+    fan = PrescribedBoundary(fx[1:], fy[1:], fp[1:], fpsi[1:], last_on_boundary=True, name="fan")
+    surface = LineBoundary((0.0, 0.0), surface_direction, psi_end, name="boundary")
+    left = ChainBoundary([(fan, fan_intervals), (surface, None)])
+    ray = PrescribedBoundary(ray_x, ray_y, np.full(ray_nodes, p_a), np.zeros(ray_nodes), name="first ray")
+    right = ChainBoundary([(ray, ray_nodes), (None, None)])
+    first = Row(np.zeros(1), np.zeros(1), np.array([p_a]), np.zeros(1), 0, np.zeros(1, dtype=np.int8))
+    net = march(law, (-1.0, -1.0), first, left=left, right=right, name=name)
+    f = net.flat()
+    on_boundary = (f["kind"] == 1) & (f["m"] > fan_intervals)
+    return net, f["p"][on_boundary]
+
+
 def prandtl_fan(phi_deg=30.0, fan_intervals=200, ray_nodes=8):
     """Prandtl's weightless bearing-capacity field: ``Nq = tan^2(pi/4 + phi/2) exp(pi tan phi)``.
 
@@ -99,24 +122,31 @@ def prandtl_fan(phi_deg=30.0, fan_intervals=200, ray_nodes=8):
     a boundary with prescribed ``psi``.  ``Nq`` is the vertical pressure there over ``q0``.
     """
     phi = math.radians(phi_deg)
-    law = CoulombLaw(phi, 0.0)
     q0 = 1.0
     p_a = q0 / (1.0 - math.sin(phi))
-    eps = law.eps
-    spacing = 1.0 / ray_nodes
-    b = np.arange(1, ray_nodes + 1)
-    ray_x, ray_y = -b * spacing * math.cos(eps), b * spacing * math.sin(eps)
-    fx, fy, fp, fpsi = fan_nodes(law, 0.0, 0.0, p_a, 0.0, 0.5 * math.pi, fan_intervals, "alpha")
-    fan = PrescribedBoundary(fx[1:], fy[1:], fp[1:], fpsi[1:], last_on_boundary=True, name="fan")
-    surface = LineBoundary((0.0, 0.0), (0.0, 1.0), 0.5 * math.pi, name="loaded surface")
-    left = ChainBoundary([(fan, fan_intervals), (surface, None)])
-    ray = PrescribedBoundary(ray_x, ray_y, np.full(ray_nodes, p_a), np.zeros(ray_nodes), name="first ray")
-    right = ChainBoundary([(ray, ray_nodes), (None, None)])
-    first = Row(np.zeros(1), np.zeros(1), np.array([p_a]), np.zeros(1), 0, np.zeros(1, dtype=np.int8))
-    net = march(law, (-1.0, -1.0), first, left=left, right=right, name="Prandtl fan")
-    f = net.flat()
-    on_surface = (f["kind"] == 1) & (f["m"] > fan_intervals)
-    load = f["p"][on_surface] * (1.0 + math.sin(phi)) / q0
+    net, p = _edge_fan(phi, p_a, 0.5 * math.pi, (0.0, 1.0), fan_intervals, ray_nodes, "Prandtl fan")
+    load = p * (1.0 + math.sin(phi)) / q0
     nq = exact.prandtl_nq(phi)
     errors = np.abs(load / nq - 1.0)
     return CaseRun(f"Prandtl fan, phi = {phi_deg:g}", "Nq", nq, float(np.mean(load)), float(np.max(errors)), [net])
+
+
+def lancellotta_fan(phi_deg=30.0, delta_deg=15.0, fan_intervals=200, ray_nodes=8):
+    """Passive pressure on a weightless vertical wall with friction ``delta`` under a surcharge.
+
+    Lancellotta (2002): a Rankine zone under the loaded surface, a centred fan at the top of the
+    wall and a uniform zone at the wall, ``Kp = sigma_n / q``.  The wall (the x axis below the
+    edge, material on ``y > 0``) is pushed into the material, whose friction on the wall acts
+    downward, so ``psi`` turns from 0 by ``theta = (asin(sin delta / sin phi) + delta)/2``: the
+    passive wall formula of :func:`granflow.physics.wall_psi` with the friction reversed.
+    """
+    phi, delta = math.radians(phi_deg), math.radians(delta_deg)
+    q = 1.0
+    p_a = q / (1.0 - math.sin(phi))
+    theta = 0.5 * (math.asin(math.sin(delta) / math.sin(phi)) + delta)
+    net, p = _edge_fan(phi, p_a, theta, (1.0, 0.0), fan_intervals, ray_nodes, "Lancellotta fan")
+    sigma_n = p * (1.0 + math.sin(phi) * math.cos(2.0 * theta))
+    kp = exact.lancellotta_kp(phi, delta)
+    errors = np.abs(sigma_n / q / kp - 1.0)
+    return CaseRun(f"Lancellotta wall fan, phi = {phi_deg:g}, delta = {delta_deg:g}", "Kp", kp,
+                   float(np.mean(sigma_n / q)), float(np.max(errors)), [net])

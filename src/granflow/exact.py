@@ -1368,3 +1368,29 @@ def weightless_hopper(theta_w, phi, phi_w, surcharge, top_width, outlet_width, s
             break
         vertex, on, start_on = end, end_on, end_on
     return {"regions": regions, "lines": lines}
+
+
+def lancellotta_jumps_kp(phi, delta, n):
+    """``Kp`` of the weightless frictional wall with the fan replaced by ``n`` straight discontinuities.
+
+    Each line turns ``psi`` by ``theta/n`` (``theta`` as in :func:`lancellotta_kp`) between
+    uniform states, with the pressure ratio of :func:`granflow.physics.uniform_jump` whose line
+    lies inside the material wedge, so that the pressure rises toward the wall.  The field is
+    statically admissible and its ``Kp`` tends to the fan value as ``n`` grows (physics notes,
+    section 6: n = 1 gives 4.2185, n = 5 gives 4.2848 at phi = 30, delta = 15 degrees).
+    """
+    from .physics import uniform_jump
+
+    theta = 0.5 * (math.asin(math.sin(delta) / math.sin(phi)) + delta)
+    p = 1.0 / (1.0 - math.sin(phi))  # Rankine zone under a unit surcharge
+    for k in range(n):
+        psi_plus, psi_minus = k * theta / n, (k + 1) * theta / n
+        # the line from the edge runs between the Rankine side (alpha ray at pi - eps) and the
+        # wall (pi): its direction angle zeta (mod pi) lies in that wedge
+        lo = math.pi - (0.25 * math.pi + 0.5 * phi)
+        chosen = [ratio for eta, ratio in uniform_jump(1.0, psi_plus, psi_minus, phi)
+                  if lo < (eta + 0.5 * math.pi) % math.pi]
+        if len(chosen) != 1:  # pragma: no cover - both roots cannot lie in the wedge
+            raise ValueError("no unique discontinuity inside the wedge")
+        p *= chosen[0]
+    return p * (1.0 + math.sin(phi) * math.cos(2.0 * theta))

@@ -56,6 +56,8 @@ def run_verification():
     for phi in (20.0, 30.0, 40.0):
         run = cases.prandtl_fan(phi, fan_intervals=PRANDTL_FAN_INTERVALS)
         add(run.name, run.quantity, run.exact, run.computed)
+    run = cases.lancellotta_fan(30.0, 15.0, fan_intervals=PRANDTL_FAN_INTERVALS)
+    add(run.name, run.quantity, run.exact, run.computed)
     result, field, err_p, err_psi = radial_hopper_errors()
     wall = result.wall
     r_last = math.hypot(wall["x"][-1], wall["y"][-1])
