@@ -55,7 +55,8 @@ def _region_of(result, x, y):
 def sample(result, x, y):
     """``(p, psi, region)`` at points ``(x, y)`` inside the hopper, from the region containing each.
 
-    Piecewise-linear on each region's net; needs a result returned by ``solve_hopper``.
+    Piecewise-linear on each region's net (triangulated over the band of heights the points
+    span); needs a result returned by ``solve_hopper``.
     """
     from .interpolate import TriangulatedField
 
@@ -64,13 +65,19 @@ def sample(result, x, y):
     x = np.atleast_1d(np.asarray(x, dtype=float))
     y = np.atleast_1d(np.asarray(y, dtype=float))
     regions = _region_of(result, x, y)
-    cache = result.solution.setdefault("_interpolators", {})
     p = np.empty_like(x)
     psi = np.empty_like(x)
-    for j, (xv, yv, reg) in enumerate(zip(x, y, regions)):
-        if reg not in cache:
-            cache[reg] = TriangulatedField(result.solution["regions"][reg - 1]["net"], name=f"region {reg}")
-        p[j], psi[j], _, _ = cache[reg].p_psi(xv, yv)
+    tan_w = math.tan(math.radians(result.inputs["theta_w"]))
+    for reg in np.unique(regions):
+        sel = regions == reg
+        net = result.solution["regions"][reg - 1]["net"]
+        # a band of heights around the points, a quarter of the local half-width beyond them:
+        # many cells of any region's net, few of the dense nets near the apex
+        lo, hi = float(x[sel].min()), float(x[sel].max())
+        margin = 0.25 * hi * tan_w
+        window = (lo - margin, hi + margin)
+        field = TriangulatedField(net, name=f"region {reg}", window=window)
+        p[sel], psi[sel] = field.many(x[sel], y[sel])
     return p, psi, regions
 
 

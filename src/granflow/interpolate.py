@@ -181,15 +181,25 @@ class TriangulatedField:
     net's spacing.  Linear interpolation is second order, the order of the net itself.  A
     triangle can be kept fixed for a sequence of queries (``simplex``), so that a Newton
     iteration sees one smooth (linear) function.
+
+    Parameters
+    ----------
+    net : Net
+    name : str, optional
+    window : tuple, optional
+        ``(x_min, x_max)``: triangulate only the nodes in this band of heights (a section).
     """
 
-    def __init__(self, net, name=None):
+    def __init__(self, net, name=None, window=None):
         from scipy.spatial import Delaunay
 
         flat = net.flat()
         self.name = name or net.name
-        self.points = np.column_stack([flat["x"], flat["y"]])
-        self.values = np.column_stack([flat["p"], flat["psi"]])
+        keep = slice(None)
+        if window is not None:
+            keep = (flat["x"] >= window[0]) & (flat["x"] <= window[1])
+        self.points = np.column_stack([flat["x"][keep], flat["y"][keep]])
+        self.values = np.column_stack([flat["p"][keep], flat["psi"][keep]])
         self.tri = Delaunay(self.points)
         self._tree = None
 
@@ -212,24 +222,40 @@ class TriangulatedField:
             raise NumericalError(f"the point lies outside the computed net of {self.name}", point=tuple(point))
         return simplex
 
+    def _weights(self, simplex, x, y):
+        (x0, y0), (x1, y1), (x2, y2) = self.points[self.tri.simplices[simplex]].tolist()
+        det = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
+        b1 = ((x - x0) * (y2 - y0) - (x2 - x0) * (y - y0)) / det
+        b2 = ((x1 - x0) * (y - y0) - (x - x0) * (y1 - y0)) / det
+        return 1.0 - b1 - b2, b1, b2
+
     def p_psi(self, x, y, guess=None, simplex=None):
         """``(p, psi, None, simplex)`` at ``(x, y)``; ``simplex`` (a triangle index) is kept if given."""
-        point = np.array([x, y])
         if simplex is None:
-            simplex = int(self.tri.find_simplex(point))
+            simplex = int(self.tri.find_simplex(np.array([x, y])))
             if simplex < 0:
-                simplex = self._nearby_simplex(point)
+                simplex = self._nearby_simplex(np.array([x, y]))
         # barycentric coordinates (scalar arithmetic: this runs inside Newton iterations)
-        (t00, t01), (t10, t11), (rx, ry) = self._transform(simplex)
-        dx, dy = x - rx, y - ry
-        b0 = t00 * dx + t01 * dy
-        b1 = t10 * dx + t11 * dy
-        b2 = 1.0 - b0 - b1
-        (p0, s0), (p1, s1), (p2, s2) = self._corner_values(simplex)
-        return b0 * p0 + b1 * p1 + b2 * p2, b0 * s0 + b1 * s1 + b2 * s2, None, simplex
+        w0, w1, w2 = self._weights(simplex, x, y)
+        (p0, s0), (p1, s1), (p2, s2) = self.values[self.tri.simplices[simplex]].tolist()
+        return w0 * p0 + w1 * p1 + w2 * p2, w0 * s0 + w1 * s1 + w2 * s2, None, simplex
 
-    def _transform(self, simplex):
-        return self.tri.transform[simplex].tolist()
-
-    def _corner_values(self, simplex):
-        return self.values[self.tri.simplices[simplex]].tolist()
+    def many(self, x, y):
+        """Vectorised ``(p, psi)`` at arrays of points inside the triangulation."""
+        points = np.column_stack([x, y])
+        simplices = self.tri.find_simplex(points)
+        outside = simplices < 0
+        if np.any(outside):
+            simplices = simplices.copy()
+            for j in np.flatnonzero(outside):
+                simplices[j] = self._nearby_simplex(points[j])
+        corners = self.points[self.tri.simplices[simplices]]  # (n, 3, 2)
+        v0, v1, v2 = corners[:, 0], corners[:, 1], corners[:, 2]
+        det = (v1[:, 0] - v0[:, 0]) * (v2[:, 1] - v0[:, 1]) - (v2[:, 0] - v0[:, 0]) * (v1[:, 1] - v0[:, 1])
+        dx, dy = points[:, 0] - v0[:, 0], points[:, 1] - v0[:, 1]
+        b1 = (dx * (v2[:, 1] - v0[:, 1]) - (v2[:, 0] - v0[:, 0]) * dy) / det
+        b2 = ((v1[:, 0] - v0[:, 0]) * dy - dx * (v1[:, 1] - v0[:, 1])) / det
+        weights = np.column_stack([1.0 - b1 - b2, b1, b2])
+        values = self.values[self.tri.simplices[simplices]]  # (n, 3, 2)
+        out = np.einsum("nk,nkj->nj", weights, values)
+        return out[:, 0], out[:, 1]
