@@ -234,6 +234,7 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
 
         net = march(law, data.orientation, data.row(True, True), left=left, right=right,
                     stop=below_outlet_and_line_ended, max_generations=MAX_GENERATIONS, name=name)
+        line.plus = None  # the upstream triangulation is not needed any more: free it
         regions.append({"net": net, "left": left.name, "right": right.name, "orientation": data.orientation})
         lines.append({"line": line, "start_on": "corner" if k == 2 else on, "vertex": vertex})
         if line.end_on in ("axis", "wall"):
