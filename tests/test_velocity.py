@@ -1,0 +1,125 @@
+"""The double-shearing velocity engine (physics notes, section 4) on single nets."""
+
+import math
+
+import numpy as np
+import pytest
+
+from granflow import hopper
+from granflow.net import Net, Row
+from granflow.problem import HopperProblem
+from granflow.velocity import (SlipBoundary, characteristic_residuals, double_shearing_residuals, march_velocity,
+                               psi_gradient)
+
+PHI = math.radians(30.0)
+
+
+def test_characteristic_relations_are_equations_10_and_11():
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        psi = rng.uniform(-1.5, 1.5)
+        grad_psi, u = rng.normal(size=2), rng.normal(size=2)
+        ux, uy, vx = rng.normal(size=3)
+        vy = -ux  # eq. (10)
+        s2, c2, s = math.sin(2 * psi), math.cos(2 * psi), math.sin(PHI)
+        # eq. (11) solved for uy
+        uy = ((ux - vy) * s2 - vx * c2 + s * vx - 2 * s * (u @ grad_psi)) / (c2 + s)
+        grad_u = np.array([[ux, uy], [vx, vy]])
+        assert max(abs(r) for r in double_shearing_residuals(grad_u, u, psi, grad_psi, PHI)) < 1e-12
+        assert max(abs(r) for r in characteristic_residuals(grad_u, u, psi, grad_psi, PHI)) < 1e-12
+        # and a gradient violating (11) violates the characteristic relations
+        grad_u[0, 0] += 0.1  # violates (10)
+        assert max(abs(r) for r in characteristic_residuals(grad_u, u, psi, grad_psi, PHI)) > 1e-6
+
+
+def _radial_velocity_errors(resolution):
+    problem = HopperProblem(top="radial", resolution=resolution)
+    solution = hopper._solve_radial_top(problem)
+    net, field, radius = solution["regions"][0]["net"], solution["radial"], solution["radius"]
+    theta_w = problem.geometry.theta_w_rad
+    first = net.rows[0]
+    theta = np.arctan2(first.y, first.x)
+    u_r = -field.F(theta)  # inlet speed 1 m/s on the axis
+    u, v = march_velocity(net, PHI, u_r * np.cos(theta), u_r * np.sin(theta), left=SlipBoundary((1.0, 0.0)),
+                          right=SlipBoundary((math.cos(theta_w), math.sin(theta_w))))
+    f = net.flat()
+    u_ex, v_ex = field.velocity_at(f["x"], f["y"], scale=radius)
+    return f, u, v, np.max(np.hypot(u - u_ex, v - v_ex) / np.hypot(u_ex, v_ex)), theta_w
+
+
+def test_radial_velocity_field_converges_at_second_order():
+    errors = [_radial_velocity_errors(n)[3] for n in (12, 24, 48)]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(orders >= 1.8), orders
+    assert errors[-1] < 2e-4
+
+
+def test_boundary_velocity_conditions():
+    f, u, v, _, theta_w = _radial_velocity_errors(12)
+    axis, wall = f["kind"] == 1, f["kind"] == 2
+    assert np.all(v[axis] == 0.0)
+    normal = np.array([math.cos(theta_w + math.pi / 2), math.sin(theta_w + math.pi / 2)])
+    assert np.max(np.abs(u[wall] * normal[0] + v[wall] * normal[1])) < 1e-12 * np.max(np.abs(u[wall]))
+    assert np.all(u[wall] < 0.0)  # the material slides down the wall
+
+
+def _kinematic_net(psi_of, y_data, x_data, phi, orientation=(-1.0, -1.0)):
+    """A characteristic net of a prescribed psi field (no stress solve), from a data row."""
+    eps = 0.25 * math.pi + 0.5 * phi
+    sa, sb = orientation
+    rows = [Row(np.asarray(x_data, float), np.asarray(y_data, float), np.ones(len(y_data)),
+                psi_of(np.asarray(x_data, float), np.asarray(y_data, float)), 0, np.zeros(len(y_data), dtype=np.int8))]
+    while len(rows[-1]) > 1:
+        prev = rows[-1]
+        xa, ya, pa = prev.x[:-1], prev.y[:-1], prev.psi[:-1]
+        xb, yb, pb = prev.x[1:], prev.y[1:], prev.psi[1:]
+        pc = 0.5 * (pa + pb)
+        for _ in range(60):
+            ma, mb = 0.5 * (pa + pc), 0.5 * (pb + pc)
+            ca, s_a = sa * np.cos(ma - eps), sa * np.sin(ma - eps)
+            cb, s_b = sb * np.cos(mb + eps), sb * np.sin(mb + eps)
+            det = cb * s_a - ca * s_b
+            la = (cb * (yb - ya) - s_b * (xb - xa)) / det
+            xc, yc = xa + la * ca, ya + la * s_a
+            new = psi_of(xc, yc)
+            if np.max(np.abs(new - pc)) < 1e-14:
+                break
+            pc = new
+        rows.append(Row(xc, yc, np.ones(xc.size), pc, prev.n0 + 1, np.zeros(xc.size, dtype=np.int8)))
+    return Net(rows=rows, orientation=orientation, name="kinematic")
+
+
+def test_rigid_rotation_is_reproduced():
+    """Physics notes: a rigid rotation about a point satisfies eqs. 10-11 in any psi = theta + f(r) about it."""
+    centre = (1.0, -4.0)  # psi near 0 on the data row: it is a good Cauchy line
+    omega = 0.7
+
+    def psi_of(x, y):
+        r = np.hypot(x - centre[0], y - centre[1])
+        return np.arctan2(y - centre[1], x - centre[0]) - 0.5 * math.pi + 0.3 * np.sin(r)
+
+    errors = []
+    for n in (10, 20, 40):
+        y0 = np.linspace(0.0, 1.0, n + 1)
+        x0 = np.full_like(y0, 1.0)
+        net = _kinematic_net(psi_of, y0, x0, PHI)
+        f = net.flat()
+        # rigid rotation U = omega k x (r - c): u = -omega (y - yc), v = omega (x - xc)
+        first = net.rows[0]
+        u, v = march_velocity(net, PHI, -omega * (first.y - centre[1]), omega * (first.x - centre[0]))
+        ue, ve = -omega * (f["y"] - centre[1]), omega * (f["x"] - centre[0])
+        errors.append(np.max(np.hypot(u - ue, v - ve)) / omega)
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert errors[-1] < 3e-4 and np.all(orders > 1.8), (errors, orders)
+
+
+def test_psi_gradient_is_exact_for_quadratic_fields():
+    y0 = np.linspace(0.0, 1.0, 9)
+    net = _kinematic_net(lambda x, y: 0.1 + 0.2 * x - 0.3 * y + 0.05 * x * y, y0, np.ones_like(y0), PHI)
+    f = net.flat()
+    gx, gy = psi_gradient(net)
+    # psi is quadratic: the fit reproduces its gradient to round-off wherever a quadratic is
+    # fitted (all but the few corner nodes, fitted by a plane)
+    error = np.hypot(gx - (0.2 + 0.05 * f["y"]), gy - (-0.3 + 0.05 * f["x"]))
+    assert np.mean(error < 1e-10) > 0.8
+    assert np.max(error) < 1e-2
