@@ -35,7 +35,7 @@ def test_default_hopper_as_a_subprocess(tmp_path):
     assert summary["inputs"]["theta_w"] == 23.0 and summary["inputs"]["phi_w"] == 11.5
     with open(folder / "wall.csv") as fh:
         header = next(csv.reader(fh))
-    assert header == ["x", "y", "s", "sigma_n", "tau", "region"]
+    assert header == ["x", "y", "s", "sigma_n", "tau", "u_t", "region"]
     assert (folder / "field.npz").is_file()
 
 

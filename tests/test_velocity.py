@@ -123,3 +123,69 @@ def test_psi_gradient_is_exact_for_quadratic_fields():
     error = np.hypot(gx - (0.2 + 0.05 * f["y"]), gy - (-0.3 + 0.05 * f["x"]))
     assert np.mean(error < 1e-10) > 0.8
     assert np.max(error) < 1e-2
+
+
+# ---- the velocity field of whole hoppers -------------------------------------------------
+
+import granflow  # noqa: E402
+from granflow import checks  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def flat_run():
+    return granflow.solve_hopper(resolution=12, inlet_velocity=0.1)
+
+
+def test_top_rankine_region_translates_uniformly(flat_run):
+    f = flat_run.field
+    top = f["region"] == 1
+    # psi = 0 there: grad psi vanishes to round-off and so does the rotation term
+    assert np.max(np.abs(f["u"][top] + 0.1)) < 1e-15 and np.max(np.abs(f["v"][top])) < 1e-15
+
+
+def test_wall_and_axis_conditions_and_normal_continuity(flat_run):
+    f = flat_run.field
+    theta_w = math.radians(23.0)
+    wall, axis = f["boundary"] == 2, f["boundary"] == 1
+    normal = (math.cos(theta_w + math.pi / 2), math.sin(theta_w + math.pi / 2))
+    assert np.max(np.abs(f["u"][wall] * normal[0] + f["v"][wall] * normal[1])) < 1e-12
+    assert np.all(f["v"][axis] == 0.0)
+    assert np.all(flat_run.wall["u_t"] > 0.0)  # slides down the wall
+    for k, line in enumerate(flat_run.summary["discontinuities"], start=1):
+        eta = f[f"disc{k}_eta"]
+        jump_n = ((f[f"disc{k}_u_minus"] - f[f"disc{k}_u_plus"]) * np.cos(eta)
+                  + (f[f"disc{k}_v_minus"] - f[f"disc{k}_v_plus"]) * np.sin(eta))
+        assert np.max(np.abs(jump_n)) < 1e-12
+        # the tangential velocity jumps: these are the velocity discontinuities, and they dissipate
+        assert line["velocity_jump_max"] > 1e-3
+        assert line["slip_power_min"] > 0.0
+        assert line["mobilised_friction_max"] < math.tan(math.radians(30.0))
+
+
+def test_mass_flux_is_the_inlet_flux_through_every_section():
+    errors = []
+    for n in (12, 24):
+        result = granflow.solve_hopper(resolution=n, inlet_velocity=0.1)
+        inlet = 0.1 * result.inputs["top_width"]
+        x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
+        flux = [checks.section_flux(result, x) for x in np.linspace(x_out, 0.95 * x_top, 9)]
+        errors.append(np.max(np.abs(np.array(flux) / inlet - 1.0)))
+        assert result.summary["discharge_rate"] == pytest.approx(inlet, rel=5e-3)
+    assert errors[0] < 5e-3 and errors[1] < errors[0] / 2.0, errors
+
+
+def test_radial_top_run_carries_the_radial_velocity_field():
+    result = granflow.solve_hopper(top="radial", resolution=24, inlet_velocity=0.1)
+    f = result.field
+    from granflow import exact
+
+    field = exact.radial_field(math.radians(23.0), math.radians(30.0), math.radians(11.5))
+    radius = result.summary["radial_field"]["arc_radius"]
+    u_ex, v_ex = field.velocity_at(f["x"], f["y"], scale=0.1 * radius)
+    assert np.max(np.hypot(f["u"] - u_ex, f["v"] - v_ex) / np.hypot(u_ex, v_ex)) < 1e-3
+
+
+def test_filling_state_computes_no_velocity():
+    result = granflow.solve_hopper(resolution=8, state="filling", surcharge=500.0)
+    assert "u" not in result.field and "u_t" not in result.wall
+    assert "at rest" in result.summary["velocity"]

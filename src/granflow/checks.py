@@ -52,11 +52,12 @@ def _region_of(result, x, y):
     return region
 
 
-def sample(result, x, y):
+def sample(result, x, y, what="stress"):
     """``(p, psi, region)`` at points ``(x, y)`` inside the hopper, from the region containing each.
 
     Piecewise-linear on each region's net (triangulated over the band of heights the points
-    span); needs a result returned by ``solve_hopper``.
+    span); needs a result returned by ``solve_hopper``.  ``what="velocity"`` returns
+    ``(u, v, region)`` instead.
     """
     from .interpolate import TriangulatedField
 
@@ -71,14 +72,48 @@ def sample(result, x, y):
     for reg in np.unique(regions):
         sel = regions == reg
         net = result.solution["regions"][reg - 1]["net"]
-        # a band of heights around the points, a quarter of the local half-width beyond them:
-        # many cells of any region's net, few of the dense nets near the apex
+        # a band of heights around the points, most of the local half-width beyond them: many
+        # cells of any region's net (a vertex region's cells grow to about its width over the
+        # resolution), few of the dense nets near the apex
         lo, hi = float(x[sel].min()), float(x[sel].max())
-        margin = 0.25 * hi * tan_w
+        margin = 0.75 * hi * tan_w
         window = (lo - margin, hi + margin)
-        field = TriangulatedField(net, name=f"region {reg}", window=window)
+        info = result.solution["regions"][reg - 1]
+        values = (info["u"], info["v"]) if what == "velocity" else None
+        field = TriangulatedField(net, name=f"region {reg}", window=window, values=values)
         p[sel], psi[sel] = field.many(x[sel], y[sel])
     return p, psi, regions
+
+
+def _section_points(result, x_cut, pieces):
+    """Gauss points and weights across the section ``x = x_cut`` (half width), split where lines cross it."""
+    theta_w = math.radians(result.inputs["theta_w"])
+    y_wall = x_cut * math.tan(theta_w)
+    cuts = [0.0, y_wall]
+    k = 1
+    while f"disc{k}_x" in result.field:
+        lx, ly = result.field[f"disc{k}_x"], result.field[f"disc{k}_y"]
+        s = lx - x_cut
+        for i in np.flatnonzero(np.sign(s[:-1]) * np.sign(s[1:]) < 0):
+            w = s[i] / (s[i] - s[i + 1])
+            cuts.append(float(ly[i] + w * (ly[i + 1] - ly[i])))
+        k += 1
+    cuts = np.unique(np.clip(cuts, 0.0, y_wall))
+    ys, weights = [], []
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        edges = np.linspace(a, b, pieces + 1)
+        mids = 0.5 * (edges[:-1] + edges[1:])
+        half = 0.5 * (edges[1:] - edges[:-1])
+        ys.append((mids[:, None] + half[:, None] * _GAUSS_X[None, :]).ravel())
+        weights.append((half[:, None] * _GAUSS_W[None, :]).ravel())
+    return np.concatenate(ys), np.concatenate(weights)
+
+
+def section_flux(result, x_cut, pieces=64):
+    """Volume flux downward through the section ``x = x_cut``, full width, m^2/s (per metre)."""
+    ys, weights = _section_points(result, x_cut, pieces)
+    u, _, _ = sample(result, np.full_like(ys, x_cut), ys, what="velocity")
+    return 2.0 * float(weights @ -u)
 
 
 def section_force(result, x_cut, pieces=64):
@@ -88,30 +123,11 @@ def section_force(result, x_cut, pieces=64):
     region's net) and integrated by 4-point Gauss rules on ``pieces`` intervals between the
     points where lines cross the section, where it jumps.
     """
-    theta_w = math.radians(result.inputs["theta_w"])
     phi = math.radians(result.inputs["phi"])
-    y_wall = x_cut * math.tan(theta_w)
-    cuts = [0.0, y_wall]
-    k = 1
-    while f"disc{k}_x" in result.field:
-        lx, ly = result.field[f"disc{k}_x"], result.field[f"disc{k}_y"]
-        s = lx - x_cut
-        change = np.flatnonzero(np.sign(s[:-1]) * np.sign(s[1:]) < 0)
-        for i in change:
-            w = s[i] / (s[i] - s[i + 1])
-            cuts.append(float(ly[i] + w * (ly[i + 1] - ly[i])))
-        k += 1
-    cuts = np.unique(np.clip(cuts, 0.0, y_wall))
-    total = 0.0
-    for a, b in zip(cuts[:-1], cuts[1:]):
-        edges = np.linspace(a, b, pieces + 1)
-        mids = 0.5 * (edges[:-1] + edges[1:])
-        half = 0.5 * (edges[1:] - edges[:-1])
-        ys = (mids[:, None] + half[:, None] * _GAUSS_X[None, :]).ravel()
-        weights = (half[:, None] * _GAUSS_W[None, :]).ravel()
-        p, psi, _ = sample(result, np.full_like(ys, x_cut), ys)
-        sxx, _, _ = stress_from_p_psi(p, psi, phi)
-        total += float(weights @ -sxx)
+    ys, weights = _section_points(result, x_cut, pieces)
+    p, psi, _ = sample(result, np.full_like(ys, x_cut), ys)
+    sxx, _, _ = stress_from_p_psi(p, psi, phi)
+    total = float(weights @ -sxx)
     return 2.0 * total
 
 

@@ -44,6 +44,8 @@ def _hopper_options(p):
     g.add_argument("--surcharge", type=float, default=0.0, help="pressure on a flat top, Pa, >= 0 (default: %(default)s)")
     g.add_argument("--state", default="discharge", choices=("discharge", "filling", "passive", "active"),
                    help="stress state: discharge (passive) or filling (active) (default: %(default)s)")
+    g.add_argument("--inlet-velocity", type=float, default=0.1,
+                   help="speed of descent at the top, m/s, > 0 (discharge) (default: %(default)s)")
     g.add_argument("--resolution", type=int, default=DEFAULT_RESOLUTION,
                    help="intervals along the initial data line; spacing ~ 1/N (default: %(default)s)")
 
@@ -64,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     _hopper_options(hop)
     hop.add_argument("--out", default="granflow-results", help="results folder (default: %(default)s)")
     hop.add_argument("--json", action="store_true", help="print summary.json to standard output")
-    hop.add_argument("--no-figures", action="store_true", help="do not draw mesh.png, stress.png, wall_pressure.png")
+    hop.add_argument("--no-figures", action="store_true", help="do not draw mesh.png, stress.png, wall_pressure.png, velocity.png")
 
     rad = sub.add_parser("radial", help="the Jenike radial stress field of a wedge hopper",
                          description="Shoot the Jenike radial stress field p = rho g r s(theta), psi(theta) "
@@ -109,7 +111,7 @@ def _problem_from_args(args):
     return HopperProblem.from_inputs(
         top=args.top, theta_w=args.theta_w, phi=args.phi, phi_w=args.phi_w, top_width=args.top_width,
         outlet_width=args.outlet_width, density=args.density, g=args.g, surcharge=args.surcharge,
-        state=args.state, resolution=args.resolution,
+        state=args.state, resolution=args.resolution, inlet_velocity=args.inlet_velocity,
     )
 
 

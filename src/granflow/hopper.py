@@ -16,6 +16,7 @@ from . import exact
 from ._version import __version__
 from .errors import NumericalError, ParameterError
 from .interpolate import TriangulatedField
+from .velocity import SlipBoundary
 from .net import CauchyData, DiscontinuityBoundary, LineBoundary, PlusSide, march
 from .physics import (CoulombLaw, axis_psi, corner_transition, downstream_direction, type_margin, uniform_jump,
                       vertex_jump, wall_psi, wall_tractions)
@@ -66,8 +67,87 @@ def solve_hopper(problem: HopperProblem | None = None, **inputs) -> HopperResult
         solution = _solve_flat_top(problem)
     else:  # pragma: no cover - HopperProblem validates `top`
         raise ParameterError("top", f"unknown top {problem.top!r}")
+    if problem.passive:
+        _solve_velocity(problem, solution)
     solution["runtime_s"] = time.perf_counter() - start
     return _assemble(problem, solution)
+
+
+def _slip(name, hopper_lines):
+    if name in ("axis", "wall"):
+        return SlipBoundary(hopper_lines[name][1])
+    return None
+
+
+def _solve_velocity(problem: HopperProblem, solution: dict) -> None:
+    """The double-shearing velocity in every region, from the inlet down (discharge only).
+
+    Region 1 starts from the inlet: uniform descent at ``inlet_velocity`` under a flat top, the
+    radial field ``u_r = -V F(theta)/F(0)`` on the radial top.  Each later region starts at its
+    vertex from the velocity that slides along the boundary and carries the upstream normal
+    velocity across the line, and its line nodes keep the normal velocity continuous while the
+    tangential velocity jumps (the velocity discontinuities).
+    """
+    from .velocity import JumpBoundary, march_velocity
+
+    law = solution["law"]
+    geo = problem.geometry
+    speed = problem.inlet_velocity
+    theta_w = geo.theta_w_rad
+    hopper_lines = {"axis": ((0.0, 0.0), (1.0, 0.0)), "wall": ((0.0, 0.0), (math.cos(theta_w), math.sin(theta_w)))}
+    regions = solution["regions"]
+    first = regions[0]
+    row = first["net"].rows[0]
+    if problem.top == "radial":
+        theta = np.arctan2(row.y, row.x)
+        u_r = -speed * solution["radial"].F(theta)
+        u0, v0 = u_r * np.cos(theta), u_r * np.sin(theta)
+    else:
+        u0, v0 = np.full(len(row), -speed), np.zeros(len(row))
+    first["u"], first["v"] = march_velocity(first["net"], law.phi, u0, v0, _slip(first["left"], hopper_lines),
+                                            _slip(first["right"], hopper_lines), name="region 1")
+    for k, info in enumerate(solution.get("lines", []), start=2):
+        line, region, upstream = info["line"], regions[k - 1], regions[k - 2]
+        plus_field = TriangulatedField(upstream["net"], name=f"region {k - 1}", values=(upstream["u"], upstream["v"]))
+
+        def plus(x, y, field=plus_field):
+            return field.p_psi(x, y)[:2]
+
+        nodes = line.nodes
+        normals = [(math.cos(n["eta"]), math.sin(n["eta"])) for n in nodes]
+        on_left = region["left"].startswith("line")
+        boundary_name = region["right"] if on_left else region["left"]
+        w = np.asarray(hopper_lines[boundary_name][1])
+        # vertex velocity: along the boundary, with the upstream normal velocity across the line
+        up_v = np.asarray(plus(*info["vertex"]))
+        n0 = np.asarray(normals[0])
+        t = float(n0 @ up_v) / float(n0 @ w)
+        rows = region["net"].rows
+        jump = JumpBoundary(normals[1:], plus)
+        slip = SlipBoundary(w)
+        left, right = (jump, slip) if on_left else (slip, jump)
+        u0, v0 = np.full(len(rows[0]), t * w[0]), np.full(len(rows[0]), t * w[1])
+        # the seed's end on the line carries the upstream normal velocity there exactly
+        end = 0 if on_left else -1
+        up_end = np.asarray(plus(nodes[0]["x"], nodes[0]["y"]))
+        correction = float(n0 @ (up_end - t * w))
+        u0[end] += correction * n0[0]
+        v0[end] += correction * n0[1]
+        region["u"], region["v"] = march_velocity(region["net"], law.phi, u0, v0, left, right, name=f"region {k}")
+        region["vertex_velocity"] = (t * w[0], t * w[1])
+        # the side of the line the normal points to: toward the minus side if the seed's far end,
+        # on the boundary, lies along it
+        far = (rows[0].x[-1], rows[0].y[-1]) if on_left else (rows[0].x[0], rows[0].y[0])
+        info["normal_into_minus"] = (far[0] - nodes[0]["x"]) * n0[0] + (far[1] - nodes[0]["y"]) * n0[1] > 0.0
+        first_plus = plus(nodes[0]["x"], nodes[0]["y"])
+        info["u_plus"] = np.array([first_plus[0]] + [p[0] for p in jump.plus_values])
+        info["v_plus"] = np.array([first_plus[1]] + [p[1] for p in jump.plus_values])
+        flat = region["net"].flat()
+        side = 1 if on_left else 2
+        line_nodes = np.flatnonzero((flat["kind"] == side) & (flat["m"] > 0))
+        first_node = np.flatnonzero(flat["m"] == 0)[0 if on_left else -1]
+        order = np.concatenate([[first_node], line_nodes])
+        info["u_minus"], info["v_minus"] = region["u"][order], region["v"][order]
 
 
 def _solve_radial_top(problem: HopperProblem) -> dict:
@@ -328,6 +408,8 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
     x_out = geo.x_outlet
     tol = 1e-12 * geo.top_width
     line_arrays = [info["line"].arrays() for info in solution.get("lines", [])]
+    with_velocity = "u" in solution["regions"][0]
+    node_keys = ("x", "y", "p", "psi", "region") + (("u", "v") if with_velocity else ())
     graphs = [_line_graph(a) for a in line_arrays]
     parts = []
     wall_parts = []
@@ -338,6 +420,8 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         codes[1] = BOUNDARY_CODES.get(info["left"], BOUNDARY_CODES["line"] if info["left"].startswith("line") else 0)
         codes[2] = BOUNDARY_CODES.get(info["right"], BOUNDARY_CODES["line"] if info["right"].startswith("line") else 0)
         flat["boundary"] = codes[flat["kind"]]
+        if with_velocity:
+            flat["u"], flat["v"] = info["u"], info["v"]
         if info.get("top_corner_on_wall"):
             # The last data point of the first row is the top corner, on the wall.
             first_row = flat["m"] == 0
@@ -350,14 +434,19 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         flat = {k: v[keep] for k, v in flat.items()}
         parts.append(flat)
         on_wall = flat["boundary"] == BOUNDARY_CODES["wall"]
-        wall_parts.append({k: flat[k][on_wall] for k in ("x", "y", "p", "psi", "region")})
+        wall_parts.append({k: flat[k][on_wall] for k in node_keys})
     psi_w = solution["wall_psi"]
     # Where a line meets the wall, one row per side: the plus side (region above) and the
     # vertex state of the region below.  The top corner carries the first region's vertex state.
-    extra = {"x": [], "y": [], "p": [], "psi": [], "region": []}
+    extra = {k: [] for k in node_keys}
     for state in solution.get("wall_vertex_states", []):
-        for k in extra:
-            extra[k].append(state[k] if k != "psi" else psi_w)
+        for k in ("x", "y", "p", "region"):
+            extra[k].append(state[k])
+        extra["psi"].append(psi_w)
+        if with_velocity:
+            uv = solution["regions"][state["region"] - 1]["vertex_velocity"]
+            extra["u"].append(uv[0])
+            extra["v"].append(uv[1])
     for k_line, (info, arrays) in enumerate(zip(solution.get("lines", []), line_arrays), start=1):
         if info["line"].end_on == "wall":
             extra["x"].append(arrays["x"][-1])
@@ -365,21 +454,27 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             extra["p"].append(arrays["p_plus"][-1])
             extra["psi"].append(psi_w)
             extra["region"].append(k_line)
+            if with_velocity:
+                extra["u"].append(info["u_plus"][-1])
+                extra["v"].append(info["v_plus"][-1])
     if extra["x"]:
         wall_parts.append({k: np.asarray(v, dtype=float if k != "region" else np.int64) for k, v in extra.items()})
     nodes = {k: np.concatenate([p[k] for p in parts])
              for k in ("x", "y", "p", "psi", "region", "a", "b", "m", "boundary")}
-    wall_nodes = {k: np.concatenate([w[k] for w in wall_parts]) for k in ("x", "y", "p", "psi", "region")}
+    if with_velocity:
+        nodes.update({k: np.concatenate([p[k] for p in parts]) for k in ("u", "v")})
+    wall_nodes = {k: np.concatenate([w[k] for w in wall_parts]) for k in node_keys}
     # from the top corner down; at a shared point the upper region first
     order = np.lexsort((wall_nodes["region"], -wall_nodes["x"]))
     wall_nodes = {k: v[order] for k, v in wall_nodes.items()}
     sigma_n, tau = wall_tractions(wall_nodes["p"], wall_nodes["psi"], geo.wall_outward_normal, law.phi)
     s_wall = np.hypot(wall_nodes["x"] - geo.x_top, wall_nodes["y"] - 0.5 * geo.top_width)
-    wall = _cut_at_outlet(
-        {"x": wall_nodes["x"], "y": wall_nodes["y"], "s": s_wall, "sigma_n": sigma_n, "tau": tau,
-         "region": wall_nodes["region"]},
-        x_out,
-    )
+    wall_table = {"x": wall_nodes["x"], "y": wall_nodes["y"], "s": s_wall, "sigma_n": sigma_n, "tau": tau}
+    if with_velocity:  # slip velocity, positive down the wall
+        theta_w = geo.theta_w_rad
+        wall_table["u_t"] = -(wall_nodes["u"] * math.cos(theta_w) + wall_nodes["v"] * math.sin(theta_w))
+    wall_table["region"] = wall_nodes["region"]
+    wall = _cut_at_outlet(wall_table, x_out)
     field = {
         "x": nodes["x"],
         "y": nodes["y"],
@@ -392,6 +487,8 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         "boundary": nodes["boundary"],
         "below_outlet": nodes["x"] < x_out,
     }
+    if with_velocity:
+        field["u"], field["v"] = nodes["u"], nodes["v"]
     discontinuities = []
     for k, (info, arrays) in enumerate(zip(solution.get("lines", []), line_arrays), start=1):
         line = info["line"]
@@ -402,6 +499,11 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             field[f"disc{k}_{key}"] = values
         margins = _line_type_margins(arrays, law.phi, solution["regions"][k - 1]["orientation"],
                                      solution["regions"][k]["orientation"])
+        velocity_items = {}
+        if with_velocity:
+            for key in ("u_plus", "v_plus", "u_minus", "v_minus"):
+                field[f"disc{k}_{key}"] = np.asarray(info[key], dtype=float)
+            velocity_items = _line_velocity_summary(arrays, info, law.phi)
         discontinuities.append({
             "k": k,
             "family": line.family,
@@ -411,6 +513,7 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             "end_on": line.end_on or "outlet",
             "nodes": int(arrays["x"].size),
             "min_type_margin_deg": float(np.degrees(np.min(margins))),
+            **velocity_items,
         })
     for item, info in zip(discontinuities, solution.get("lines", [])):
         item["start"] = [float(info["vertex"][0]), float(info["vertex"][1])]
@@ -451,6 +554,12 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
     from .checks import section_force
 
     summary["outlet_force"] = section_force(result, x_out)
+    if with_velocity:
+        from .checks import section_flux
+
+        summary["discharge_rate"] = section_flux(result, x_out)
+    else:
+        summary["velocity"] = "not computed: in the filling state the material is at rest"
     return result
 
 
@@ -487,6 +596,31 @@ def _wall_teeth(problem: HopperProblem, wall: dict) -> list:
             "mean_ratio": float(np.trapezoid(wall["sigma_n"][sel], s) / np.trapezoid(reference[sel], s)),
         })
     return teeth
+
+
+def _line_velocity_summary(arrays, info, phi):
+    """Velocity discontinuity of a line: tangential jump, slip power and mobilised friction.
+
+    With ``n`` the line normal and ``t = (-sin eta, cos eta)``, the tangential jump is
+    ``(U- - U+) . t``; the power dissipated by the slip per unit length is
+    ``-sigma_nt (U_A - U_B) . t``, ``A`` the side ``n`` points away from (a frictional slip
+    works against the traction: positive); the mobilised friction is ``|sigma_nt| / sigma_n``.
+    """
+    eta = arrays["eta"]
+    tx, ty = -np.sin(eta), np.cos(eta)
+    du = np.asarray(info["u_minus"]) - np.asarray(info["u_plus"])
+    dv = np.asarray(info["v_minus"]) - np.asarray(info["v_plus"])
+    jump = du * tx + dv * ty
+    from .physics import traction
+
+    s_nn, s_nt = traction(arrays["p_plus"], arrays["psi_plus"], eta, phi)
+    a_minus_b = -jump if info["normal_into_minus"] else jump  # (U_A - U_B) . t
+    power = -s_nt * a_minus_b
+    return {
+        "velocity_jump_max": float(np.max(np.abs(jump))),
+        "slip_power_min": float(np.min(power)),
+        "mobilised_friction_max": float(np.max(np.abs(s_nt) / -s_nn)),
+    }
 
 
 def _line_type_margins(arrays, phi, plus_orientation, minus_orientation):

@@ -190,7 +190,7 @@ class TriangulatedField:
         ``(x_min, x_max)``: triangulate only the nodes in this band of heights (a section).
     """
 
-    def __init__(self, net, name=None, window=None):
+    def __init__(self, net, name=None, window=None, values=None):
         from scipy.spatial import Delaunay
 
         flat = net.flat()
@@ -199,7 +199,9 @@ class TriangulatedField:
         if window is not None:
             keep = (flat["x"] >= window[0]) & (flat["x"] <= window[1])
         self.points = np.column_stack([flat["x"][keep], flat["y"][keep]])
-        self.values = np.column_stack([flat["p"][keep], flat["psi"][keep]])
+        if values is None:  # the stress (p, psi); or any two node fields (the velocity)
+            values = (flat["p"], flat["psi"])
+        self.values = np.column_stack([values[0][keep], values[1][keep]])
         self.tri = Delaunay(self.points)
         self._tree = None
 

@@ -1,4 +1,4 @@
-"""Figures of a hopper result (the reference paper's figures 4, 5 and 7).
+"""Figures of a hopper result (the reference paper's figures 4 to 7).
 
 Each function takes a :class:`~granflow.results.HopperResult` and an optional matplotlib
 ``Axes`` and returns the ``Axes``; :func:`save_figures` writes the PNG files of a results folder.
@@ -131,6 +131,37 @@ def plot_stress(result, ax=None, rows=28):
     return ax
 
 
+def plot_velocity(result, ax=None, rows=28):
+    """Velocity vectors on a regular grid, with the discontinuity lines (figure 6)."""
+    from .checks import sample
+
+    ax = _axes(ax)
+    inp = result.inputs
+    x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
+    tan_w = math.tan(math.radians(inp["theta_w"]))
+    step = (x_top - x_out) / rows
+    pts = [(x, y) for x in np.arange(x_out + 0.5 * step, x_top, step) for y in np.arange(0.5 * step, x * tan_w, step)]
+    x, y = np.array(pts).T
+    u, v, _ = sample(result, x, y, what="velocity")
+    speed = np.hypot(u, v)
+    q = ax.quiver(y, x, v, u, speed, cmap="viridis", angles="xy", scale_units="xy",
+                  scale=float(np.max(speed)) / (0.9 * step), width=0.003)
+    ax.figure.colorbar(q, ax=ax, label="speed (m/s)", shrink=0.6)
+    for k in range(1, _disc_count(result) + 1):
+        ax.plot(result.field[f"disc{k}_y"], result.field[f"disc{k}_x"], color="k", lw=1.6,
+                label="stress and velocity discontinuities" if k == 1 else None)
+    _outline(ax, result)
+    ax.set_aspect("equal")
+    ax.set_xlim(-0.05 * inp["top_width"], 0.55 * inp["top_width"])
+    ax.set_ylim(x_out - 0.05 * x_top, x_top * 1.02)
+    ax.set_xlabel("y, horizontal distance from the axis (m)")
+    ax.set_ylabel("x, height above the apex (m)")
+    ax.set_title(_title(result, f"Velocity (inlet {inp['inlet_velocity']:g} m/s downward)"))
+    if _disc_count(result):
+        ax.legend(loc="lower right", fontsize=8)
+    return ax
+
+
 def radial_wall_pressure(result, x):
     """The Jenike radial-field wall pressure at heights ``x`` (Pa), or ``None`` if no field exists."""
     from . import exact
@@ -174,13 +205,16 @@ FIGURES = {"mesh.png": plot_mesh, "stress.png": plot_stress, "wall_pressure.png"
 
 
 def save_figures(result, folder):
-    """Write ``mesh.png``, ``stress.png`` and ``wall_pressure.png`` into ``folder``."""
+    """Write ``mesh.png``, ``stress.png``, ``wall_pressure.png`` (and ``velocity.png``) into ``folder``."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    for name, function in FIGURES.items():
+    figures = dict(FIGURES)
+    if "u" in result.field:
+        figures["velocity.png"] = plot_velocity
+    for name, function in figures.items():
         ax = function(result)
         ax.figure.savefig(f"{folder}/{name}", dpi=130)
         plt.close(ax.figure)

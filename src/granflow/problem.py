@@ -141,6 +141,9 @@ class HopperProblem:
     resolution : int
         Number of intervals along the initial data line; node spacing is proportional to
         ``1/resolution`` (default ``DEFAULT_RESOLUTION``).
+    inlet_velocity : float
+        Speed of descent of the material at the top, m/s, > 0 (discharge; the velocity field is
+        linear in it).
     """
 
     material: Material = field(default_factory=Material)
@@ -149,12 +152,14 @@ class HopperProblem:
     state: str = "discharge"
     surcharge: float = 0.0
     resolution: int = DEFAULT_RESOLUTION
+    inlet_velocity: float = 0.1
 
     def __post_init__(self):
         if self.top not in TOPS:
             raise ParameterError("top", f"must be one of {', '.join(TOPS)}, got {self.top!r}")
         normalise_state(self.state)
         _check_range("surcharge", self.surcharge, 0.0, math.inf, unit="Pa", low_open=False)
+        _check_range("inlet_velocity", self.inlet_velocity, 0.0, math.inf, unit="m/s")
         if (not isinstance(self.resolution, int) or isinstance(self.resolution, bool)
                 or not MIN_RESOLUTION <= self.resolution <= MAX_RESOLUTION):
             raise ParameterError(
@@ -171,7 +176,8 @@ class HopperProblem:
         out = {}
         out.update(asdict(self.material))
         out.update(asdict(self.geometry))
-        out.update(top=self.top, state=self.state, surcharge=self.surcharge, resolution=self.resolution)
+        out.update(top=self.top, state=self.state, surcharge=self.surcharge, resolution=self.resolution,
+                   inlet_velocity=self.inlet_velocity)
         return out
 
     @classmethod
@@ -179,7 +185,7 @@ class HopperProblem:
         """Build a problem from flat keyword inputs (the names of :meth:`inputs`)."""
         material_keys = {"phi", "density", "g"}
         geometry_keys = {"theta_w", "phi_w", "top_width", "outlet_width"}
-        own_keys = {"top", "state", "surcharge", "resolution"}
+        own_keys = {"top", "state", "surcharge", "resolution", "inlet_velocity"}
         unknown = set(kw) - material_keys - geometry_keys - own_keys
         if unknown:
             raise ParameterError(sorted(unknown)[0], "unknown input")

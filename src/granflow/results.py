@@ -26,7 +26,7 @@ import numpy as np
 
 from .errors import GranflowError, NumericalError, ParameterError
 
-WALL_COLUMNS = ("x", "y", "s", "sigma_n", "tau", "region")
+WALL_COLUMNS = ("x", "y", "s", "sigma_n", "tau", "u_t", "region")
 
 
 @dataclass
@@ -76,7 +76,7 @@ class HopperResult:
             os.umask(umask)
             os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private; results are ordinary files
             np.savez_compressed(staging / "field.npz", **self.field)
-            _write_csv(staging / "wall.csv", self.wall, WALL_COLUMNS)
+            _write_csv(staging / "wall.csv", self.wall, [c for c in WALL_COLUMNS if c in self.wall])
             if figures:
                 from .plotting import save_figures
 

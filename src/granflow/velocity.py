@@ -132,6 +132,21 @@ class SlipBoundary:
         self.direction = d / np.hypot(*d)
 
 
+class JumpBoundary:
+    """A stress discontinuity bounding the region: the normal velocity is continuous across it.
+
+    ``normals[k]`` is the unit normal of the line at its ``k``-th node after the first and
+    ``plus(x, y) -> (u+, v+)`` the upstream region's velocity; the tangential velocity of the
+    minus side follows from the characteristic arriving from the region and may jump.
+    """
+
+    def __init__(self, normals, plus):
+        self.normals = np.asarray(normals, dtype=float)
+        self.plus = plus
+        self.count = 0
+        self.plus_values = []
+
+
 def _row_slices(net):
     offsets = np.cumsum([0] + [len(r) for r in net.rows])
     return [slice(offsets[m], offsets[m + 1]) for m in range(len(net.rows))]
@@ -208,9 +223,21 @@ def march_velocity(net, phi, first_u, first_v, left=None, right=None, name="regi
             dst = base + nodes
             src = prev_base + (n_row[nodes] + offset - prev.n0) // 2
             cx, cy, rhs = relation(src, dst, family)
-            wx, wy = boundary.direction
-            t = rhs / (cx * wx + cy * wy)
-            u[dst], v[dst] = t * wx, t * wy
+            if isinstance(boundary, SlipBoundary):
+                wx, wy = boundary.direction
+                t = rhs / (cx * wx + cy * wy)
+                u[dst], v[dst] = t * wx, t * wy
+                continue
+            for j, d in enumerate(dst):  # one line node per row at most
+                nx, ny = boundary.normals[boundary.count]
+                boundary.count += 1
+                up, vp = boundary.plus(x[d], y[d])
+                boundary.plus_values.append((up, vp))
+                # n . U = n . U+ (mass), and the arriving characteristic's relation
+                det = cx[j] * ny - cy[j] * nx
+                flux = nx * up + ny * vp
+                u[d] = (rhs[j] * ny - cy[j] * flux) / det
+                v[d] = (cx[j] * flux - rhs[j] * nx) / det
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
         raise NumericalError(f"non-finite velocity in {name}", name)
     return u, v
