@@ -189,3 +189,41 @@ def test_filling_state_computes_no_velocity():
     result = granflow.solve_hopper(resolution=8, state="filling", surcharge=500.0)
     assert "u" not in result.field and "u_t" not in result.wall
     assert "at rest" in result.summary["velocity"]
+
+
+def test_stress_power_of_simple_shears():
+    from granflow.physics import stress_power
+
+    p, phi = 100.0, PHI
+    # stretching along x (D = diag(1, -1)): positive when s1 (least compressive) is along x
+    assert stress_power(p, 0.0, phi, 1.0, 0.0, 0.0, -1.0) == pytest.approx(2 * p * math.sin(phi))
+    assert stress_power(p, math.pi / 2, phi, 1.0, 0.0, 0.0, -1.0) == pytest.approx(-2 * p * math.sin(phi))
+    # a rigid rotation does no work
+    assert stress_power(p, 0.3, phi, 0.0, -1.0, 1.0, 0.0) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_negative_fraction_counts_deforming_area_only():
+    from granflow.checks import fraction_negative
+
+    work = np.array([1.0, -2.0, 3.0, -4.0, 0.0, -5.0])
+    rate = np.array([1.0, 1.0, 1.0, 1.0, 0.0, 0.0])  # the last two are rigid
+    assert fraction_negative(work, rate) == pytest.approx(0.5)
+
+
+def test_work_rate_of_the_radial_field_is_the_exact_one():
+    """In the radial field sigma:D = 2 V R F q (1 + sin phi cos 2d) / (r^2 (cos 2d + sin phi)) > 0."""
+    from granflow import exact
+
+    result = granflow.solve_hopper(top="radial", resolution=24, inlet_velocity=0.1)
+    f = result.field
+    field = exact.radial_field(math.radians(23.0), math.radians(30.0), math.radians(11.5))
+    radius = result.summary["radial_field"]["arc_radius"]
+    r, theta = np.hypot(f["x"], f["y"]), np.arctan2(f["y"], f["x"])
+    delta = field.psi(theta) - theta
+    s = math.sin(PHI)
+    q = f["p"] * s
+    expected = 2 * 0.1 * radius * field.F(theta) * q * (1 + s * np.cos(2 * delta)) / (r ** 2 * (np.cos(2 * delta) + s))
+    inside = ~f["below_outlet"]
+    assert np.median(np.abs(f["work_rate"][inside] / expected[inside] - 1.0)) < 1e-3
+    assert np.max(np.abs(f["work_rate"][inside] / expected[inside] - 1.0)) < 3e-2
+    assert result.summary["negative_work_fraction"] == 0.0

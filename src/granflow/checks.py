@@ -164,3 +164,43 @@ def vertical_balance(result, x_cut):
     reaction = wall_vertical_reaction(result, x_cut)
     cut = section_force(result, x_cut)
     return (weight + load - reaction - cut) / (weight + load)
+
+
+def negative_work_fraction(result, rows=60, rigid=1e-6):
+    """Fraction of the deforming area of the half hopper where ``sigma : D < 0``.
+
+    The field is sampled on a regular grid (``rows`` across the height) inside the hopper above
+    the outlet; points where the deformation rate ``|D|`` is below ``rigid`` times its largest
+    value are rigid (translating) and are left out of the deforming area.
+    """
+    inp = result.inputs
+    x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
+    tan_w = math.tan(math.radians(inp["theta_w"]))
+    step = (x_top - x_out) / rows
+    pts = [(x, y) for x in np.arange(x_out + 0.5 * step, x_top, step) for y in np.arange(0.5 * step, x * tan_w, step)]
+    x, y = np.array(pts).T
+    work, rate = sample_nodes(result, x, y, ("work_rate", "strain_rate"))
+    return fraction_negative(work, rate, rigid)
+
+
+def fraction_negative(work, rate, rigid=1e-6):
+    """Share of equal-area samples with negative ``work`` among those with ``rate`` above ``rigid * max``."""
+    deforming = rate > rigid * float(np.max(rate))
+    if not np.any(deforming):
+        return 0.0
+    return float(np.mean(work[deforming] < 0.0))
+
+
+def sample_nodes(result, x, y, names):
+    """Two node fields (``names``, keys of each region of ``result.solution``) at points ``(x, y)``."""
+    from .interpolate import TriangulatedField
+
+    regions = _region_of(result, x, y)
+    out = (np.empty_like(x), np.empty_like(x))
+    for reg in np.unique(regions):
+        sel = regions == reg
+        info = result.solution["regions"][reg - 1]
+        field = TriangulatedField(info["net"], name=f"region {reg}", values=(info[names[0]], info[names[1]]))
+        a, b = field.many(x[sel], y[sel])
+        out[0][sel], out[1][sel] = a, b
+    return out

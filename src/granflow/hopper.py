@@ -79,6 +79,19 @@ def _slip(name, hopper_lines):
     return None
 
 
+def _work_rate(region: dict, phi: float) -> None:
+    """``sigma : D`` and the deformation rate ``|D|`` at every node of a region."""
+    from .physics import stress_power
+    from .velocity import node_gradient
+
+    net = region["net"]
+    flat = net.flat()
+    ux, uy = node_gradient(net, region["u"])
+    vx, vy = node_gradient(net, region["v"])
+    region["work_rate"] = stress_power(flat["p"], flat["psi"], phi, ux, uy, vx, vy)
+    region["strain_rate"] = np.sqrt(ux ** 2 + vy ** 2 + 0.5 * (uy + vx) ** 2)
+
+
 def _solve_velocity(problem: HopperProblem, solution: dict) -> None:
     """The double-shearing velocity in every region, from the inlet down (discharge only).
 
@@ -106,6 +119,7 @@ def _solve_velocity(problem: HopperProblem, solution: dict) -> None:
         u0, v0 = np.full(len(row), -speed), np.zeros(len(row))
     first["u"], first["v"] = march_velocity(first["net"], law.phi, u0, v0, _slip(first["left"], hopper_lines),
                                             _slip(first["right"], hopper_lines), name="region 1")
+    _work_rate(first, law.phi)
     for k, info in enumerate(solution.get("lines", []), start=2):
         line, region, upstream = info["line"], regions[k - 1], regions[k - 2]
         plus_field = TriangulatedField(upstream["net"], name=f"region {k - 1}", values=(upstream["u"], upstream["v"]))
@@ -134,6 +148,7 @@ def _solve_velocity(problem: HopperProblem, solution: dict) -> None:
         u0[end] += correction * n0[0]
         v0[end] += correction * n0[1]
         region["u"], region["v"] = march_velocity(region["net"], law.phi, u0, v0, left, right, name=f"region {k}")
+        _work_rate(region, law.phi)
         region["vertex_velocity"] = (t * w[0], t * w[1])
         # the side of the line the normal points to: toward the minus side if the seed's far end,
         # on the boundary, lies along it
@@ -422,6 +437,7 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         flat["boundary"] = codes[flat["kind"]]
         if with_velocity:
             flat["u"], flat["v"] = info["u"], info["v"]
+            flat["work_rate"], flat["strain_rate"] = info["work_rate"], info["strain_rate"]
         if info.get("top_corner_on_wall"):
             # The last data point of the first row is the top corner, on the wall.
             first_row = flat["m"] == 0
@@ -462,7 +478,7 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
     nodes = {k: np.concatenate([p[k] for p in parts])
              for k in ("x", "y", "p", "psi", "region", "a", "b", "m", "boundary")}
     if with_velocity:
-        nodes.update({k: np.concatenate([p[k] for p in parts]) for k in ("u", "v")})
+        nodes.update({k: np.concatenate([p[k] for p in parts]) for k in ("u", "v", "work_rate", "strain_rate")})
     wall_nodes = {k: np.concatenate([w[k] for w in wall_parts]) for k in node_keys}
     # from the top corner down; at a shared point the upper region first
     order = np.lexsort((wall_nodes["region"], -wall_nodes["x"]))
@@ -489,6 +505,8 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
     }
     if with_velocity:
         field["u"], field["v"] = nodes["u"], nodes["v"]
+        field["work_rate"] = nodes["work_rate"]
+        field["strain_rate"] = nodes["strain_rate"]
     discontinuities = []
     for k, (info, arrays) in enumerate(zip(solution.get("lines", []), line_arrays), start=1):
         line = info["line"]
@@ -558,6 +576,9 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         from .checks import section_flux
 
         summary["discharge_rate"] = section_flux(result, x_out)
+        from .checks import negative_work_fraction
+
+        summary["negative_work_fraction"] = negative_work_fraction(result)
     else:
         summary["velocity"] = "not computed: in the filling state the material is at rest"
     return result

@@ -366,3 +366,14 @@ def vertex_jump(psi_plus, psi_minus, phi, inside, orientation, name="vertex", ve
         raise NumericalError(f"no unique admissible discontinuity leaves the vertex of {name} "
                              f"({len(candidates)} candidates)", name, vertex)
     return candidates[0]
+
+
+def stress_power(p, psi, phi, ux, uy, vx, vy):
+    """Rate of plastic work per unit volume, ``sigma : D`` (W/m^3), of a yielding state.
+
+    ``sigma`` is tension positive (eq. 3) and ``D`` the symmetric part of the velocity gradient
+    (``ux = du/dx`` ...): ``sigma:D = sxx ux + syy vy + sxy (uy + vx)``.  Positive where the
+    material dissipates; the double-shearing model does not guarantee its sign.
+    """
+    sxx, syy, sxy = stress_from_p_psi(p, psi, phi)
+    return sxx * ux + syy * vy + sxy * (uy + vx)

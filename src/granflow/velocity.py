@@ -67,7 +67,12 @@ def _lookup(table, a_off, b_off, a, b):
     return out
 
 
-def psi_gradient(net):
+def node_gradient(net, values):
+    """Gradient of any node field of ``net`` (flat order), by the fits of :func:`psi_gradient`."""
+    return psi_gradient(net, values)
+
+
+def psi_gradient(net, values=None):
     """``grad psi`` at every node of a net (flat order of :meth:`Net.flat`).
 
     A least-squares quadratic in ``(x, y)`` through the node and its neighbours in the 3 x 3
@@ -79,6 +84,8 @@ def psi_gradient(net):
     """
     flat = net.flat()
     x, y, psi, a, b = flat["x"], flat["y"], flat["psi"], flat["a"], flat["b"]
+    if values is not None:
+        psi = np.asarray(values, dtype=float)
     table, a_off, b_off = _index_map(flat, pad=2)
     near = np.stack([_lookup(table, a_off, b_off, a + da, b + db)
                      for da in (-1, 0, 1) for db in (-1, 0, 1)], axis=1)
