@@ -55,8 +55,8 @@ def _region_of(result, x, y):
 def sample(result, x, y, what="stress"):
     """``(p, psi, region)`` at points ``(x, y)`` inside the hopper, from the region containing each.
 
-    Piecewise-linear on each region's net (triangulated over the band of heights the points
-    span); needs a result returned by ``solve_hopper``.  ``what="velocity"`` returns
+    Piecewise-linear on each region's net (one triangulation per net, kept with it); needs a
+    result returned by ``solve_hopper``.  ``what="velocity"`` returns
     ``(u, v, region)`` instead.
     """
     from .interpolate import TriangulatedField
@@ -68,19 +68,12 @@ def sample(result, x, y, what="stress"):
     regions = _region_of(result, x, y)
     p = np.empty_like(x)
     psi = np.empty_like(x)
-    tan_w = math.tan(math.radians(result.inputs["theta_w"]))
     for reg in np.unique(regions):
         sel = regions == reg
         net = result.solution["regions"][reg - 1]["net"]
-        # a band of heights around the points, most of the local half-width beyond them: many
-        # cells of any region's net (a vertex region's cells grow to about its width over the
-        # resolution), few of the dense nets near the apex
-        lo, hi = float(x[sel].min()), float(x[sel].max())
-        margin = 0.75 * hi * tan_w
-        window = (lo - margin, hi + margin)
         info = result.solution["regions"][reg - 1]
         values = (info["u"], info["v"]) if what == "velocity" else None
-        field = TriangulatedField(net, name=f"region {reg}", window=window, values=values)
+        field = TriangulatedField(net, name=f"region {reg}", values=values)
         p[sel], psi[sel] = field.many(x[sel], y[sel])
     return p, psi, regions
 

@@ -329,7 +329,7 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
 
         net = march(law, data.orientation, data.row(True, True), left=left, right=right,
                     stop=below_outlet_and_line_ended, max_generations=MAX_GENERATIONS, name=name)
-        line.plus = None  # the upstream triangulation is not needed any more: free it
+        line.plus = None  # the line is done: drop its reader of the upstream region
         regions.append({"net": net, "left": left.name, "right": right.name, "orientation": data.orientation})
         lines.append({"line": line, "start_on": "corner" if k == 2 else on, "vertex": vertex})
         if line.end_on in ("axis", "wall"):
@@ -581,6 +581,8 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         summary["negative_work_fraction"] = negative_work_fraction(result)
     else:
         summary["velocity"] = "not computed: in the filling state the material is at rest"
+    for info in solution["regions"]:  # the result does not carry the triangulations along
+        info["net"].stats.pop("triangulation", None)
     return result
 
 

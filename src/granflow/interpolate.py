@@ -198,12 +198,18 @@ class TriangulatedField:
         keep = slice(None)
         if window is not None:
             keep = (flat["x"] >= window[0]) & (flat["x"] <= window[1])
-        self.points = np.column_stack([flat["x"][keep], flat["y"][keep]])
         if values is None:  # the stress (p, psi); or any two node fields (the velocity)
             values = (flat["p"], flat["psi"])
         self.values = np.column_stack([values[0][keep], values[1][keep]])
-        self.tri = Delaunay(self.points)
+        cached = net.stats.get("triangulation") if window is None else None
+        if cached is None:
+            points = np.column_stack([flat["x"][keep], flat["y"][keep]])
+            cached = (points, Delaunay(points))
+            if window is None:  # one triangulation per net, shared by every field read from it
+                net.stats["triangulation"] = cached
+        self.points, self.tri = cached
         self._tree = None
+        self._last = None
 
     def _nearby_simplex(self, point):
         """A triangle at the nearest node, for a point just outside the net (linear extrapolation).
@@ -233,10 +239,16 @@ class TriangulatedField:
 
     def p_psi(self, x, y, guess=None, simplex=None):
         """``(p, psi, None, simplex)`` at ``(x, y)``; ``simplex`` (a triangle index) is kept if given."""
+        if simplex is None and self._last is not None:
+            # successive points of a line are close: try the last triangle first
+            w0, w1, w2 = self._weights(self._last, x, y)
+            if min(w0, w1, w2) >= -1e-12:
+                simplex = self._last
         if simplex is None:
             simplex = int(self.tri.find_simplex(np.array([x, y])))
             if simplex < 0:
                 simplex = self._nearby_simplex(np.array([x, y]))
+        self._last = simplex
         # barycentric coordinates (scalar arithmetic: this runs inside Newton iterations)
         w0, w1, w2 = self._weights(simplex, x, y)
         (p0, s0), (p1, s1), (p2, s2) = self.values[self.tri.simplices[simplex]].tolist()
