@@ -159,6 +159,20 @@ def vertical_balance(result, x_cut):
     return (weight + load - reaction - cut) / (weight + load)
 
 
+def grid(result, rows):
+    """A regular grid of points inside the half hopper above the outlet: ``(x, y, spacing)``.
+
+    ``rows`` points over the height, the same spacing across; cell centres, so every point lies
+    strictly inside and each stands for the same area.
+    """
+    x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
+    tan_w = math.tan(math.radians(result.inputs["theta_w"]))
+    step = (x_top - x_out) / rows
+    pts = [(x, y) for x in np.arange(x_out + 0.5 * step, x_top, step) for y in np.arange(0.5 * step, x * tan_w, step)]
+    x, y = np.array(pts).T
+    return x, y, step
+
+
 def negative_work_fraction(result, rows=60, rigid=1e-6):
     """Fraction of the deforming area of the half hopper where ``sigma : D < 0``.
 
@@ -166,12 +180,7 @@ def negative_work_fraction(result, rows=60, rigid=1e-6):
     the outlet; points where the deformation rate ``|D|`` is below ``rigid`` times its largest
     value are rigid (translating) and are left out of the deforming area.
     """
-    inp = result.inputs
-    x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
-    tan_w = math.tan(math.radians(inp["theta_w"]))
-    step = (x_top - x_out) / rows
-    pts = [(x, y) for x in np.arange(x_out + 0.5 * step, x_top, step) for y in np.arange(0.5 * step, x * tan_w, step)]
-    x, y = np.array(pts).T
+    x, y, _ = grid(result, rows)
     work, rate = sample_nodes(result, x, y, ("work_rate", "strain_rate"))
     return fraction_negative(work, rate, rigid)
 

@@ -36,6 +36,23 @@ def _outline(ax, result):
     ax.axvline(0.0, color="0.6", lw=0.6, ls="--")
 
 
+def _finish(ax, result, what, half=True):
+    """Outline, equal aspect, limits (the right half only if ``half``), labels, title, legend."""
+    _outline(ax, result)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    if half:
+        width = result.inputs["top_width"]
+        ax.set_xlim(-0.05 * width, 0.55 * width)
+        ax.set_ylim(0.95 * result.summary["x_outlet"], 1.02 * result.summary["x_top"])
+    ax.set_xlabel("y, horizontal distance from the axis (m)")
+    ax.set_ylabel("x, height above the apex (m)")
+    ax.set_title(_title(result, what))
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="lower right", fontsize=8)
+    return ax
+
+
 def _disc_count(result):
     k = 0
     while f"disc{k + 1}_x" in result.field:
@@ -73,16 +90,9 @@ def plot_mesh(result, ax=None, mirror=True):
         ax.plot(y, x, color="k", lw=2.2, label="stress discontinuity" if k == 1 else None)
         if mirror:
             ax.plot(-y, x, color="k", lw=2.2)
-    _outline(ax, result)
     ax.plot([], [], color=colours[0], lw=1, label="alpha characteristics")
     ax.plot([], [], color=colours[1], lw=1, label="beta characteristics")
-    ax.set_aspect("equal")
-    ax.autoscale_view()
-    ax.set_xlabel("y, horizontal distance from the axis (m)")
-    ax.set_ylabel("x, height above the apex (m)")
-    ax.set_title(_title(result, "Characteristic mesh"))
-    ax.legend(loc="lower right", fontsize=8)
-    return ax
+    return _finish(ax, result, "Characteristic mesh", half=False)
 
 
 def plot_stress(result, ax=None, rows=28):
@@ -92,19 +102,11 @@ def plot_stress(result, ax=None, rows=28):
     """
     from matplotlib.collections import LineCollection
 
-    from .checks import sample
+    from .checks import grid, sample
 
     ax = _axes(ax)
     inp = result.inputs
-    x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
-    tan_w = math.tan(math.radians(inp["theta_w"]))
-    step = (x_top - x_out) / rows
-    xs, ys = [], []
-    for x in np.arange(x_out + 0.5 * step, x_top, step):
-        for y in np.arange(0.5 * step, x * tan_w, step):
-            xs.append(x)
-            ys.append(y)
-    x, y = np.array(xs), np.array(ys)
+    x, y, step = grid(result, rows)
     p, psi, _ = sample(result, x, y)
     phi = math.radians(inp["phi"])
     major = p * (1.0 + math.sin(phi))  # compressive, normal to s1
@@ -118,30 +120,18 @@ def plot_stress(result, ax=None, rows=28):
     ax.add_collection(LineCollection(np.concatenate(segs), colors=colours, linewidths=0.9))
     for k in range(1, _disc_count(result) + 1):
         ax.plot(result.field[f"disc{k}_y"], result.field[f"disc{k}_x"], color="k", lw=1.6)
-    _outline(ax, result)
     ax.plot([], [], color="tab:red", label="major principal stress (compression)")
     ax.plot([], [], color="tab:green", label="minor principal stress (compression)")
-    ax.set_aspect("equal")
-    ax.autoscale_view()
-    ax.set_xlim(-0.05 * inp["top_width"], 0.55 * inp["top_width"])
-    ax.set_xlabel("y, horizontal distance from the axis (m)")
-    ax.set_ylabel("x, height above the apex (m)")
-    ax.set_title(_title(result, "Principal stresses (arm length ~ stress)"))
-    ax.legend(loc="lower right", fontsize=8)
-    return ax
+    return _finish(ax, result, "Principal stresses (arm length ~ stress)")
 
 
 def plot_velocity(result, ax=None, rows=28):
     """Velocity vectors on a regular grid, with the discontinuity lines (figure 6)."""
-    from .checks import sample
+    from .checks import grid, sample
 
     ax = _axes(ax)
     inp = result.inputs
-    x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
-    tan_w = math.tan(math.radians(inp["theta_w"]))
-    step = (x_top - x_out) / rows
-    pts = [(x, y) for x in np.arange(x_out + 0.5 * step, x_top, step) for y in np.arange(0.5 * step, x * tan_w, step)]
-    x, y = np.array(pts).T
+    x, y, step = grid(result, rows)
     u, v, _ = sample(result, x, y, what="velocity")
     speed = np.hypot(u, v)
     q = ax.quiver(y, x, v, u, speed, cmap="viridis", angles="xy", scale_units="xy",
@@ -150,16 +140,7 @@ def plot_velocity(result, ax=None, rows=28):
     for k in range(1, _disc_count(result) + 1):
         ax.plot(result.field[f"disc{k}_y"], result.field[f"disc{k}_x"], color="k", lw=1.6,
                 label="stress and velocity discontinuities" if k == 1 else None)
-    _outline(ax, result)
-    ax.set_aspect("equal")
-    ax.set_xlim(-0.05 * inp["top_width"], 0.55 * inp["top_width"])
-    ax.set_ylim(x_out - 0.05 * x_top, x_top * 1.02)
-    ax.set_xlabel("y, horizontal distance from the axis (m)")
-    ax.set_ylabel("x, height above the apex (m)")
-    ax.set_title(_title(result, f"Velocity (inlet {inp['inlet_velocity']:g} m/s downward)"))
-    if _disc_count(result):
-        ax.legend(loc="lower right", fontsize=8)
-    return ax
+    return _finish(ax, result, f"Velocity (inlet {inp['inlet_velocity']:g} m/s downward)")
 
 
 def radial_wall_pressure(result, x):
