@@ -15,7 +15,6 @@ Timing is measured here, never in tests.
 
 from __future__ import annotations
 
-import math
 import statistics
 import subprocess
 import sys
@@ -90,6 +89,4 @@ def run_benchmark(repeat=3, flat_resolutions=None, radial_resolutions=None, thro
     figures["help_seconds"] = statistics.median(help_times)
     per_node = [r["seconds"] / r["nodes"] for r in runs]
     figures["time_per_node_ratio_largest_to_smallest"] = per_node[-1] / per_node[0]
-    if not all(math.isfinite(v) for v in per_node):  # pragma: no cover - defensive
-        raise RuntimeError("benchmark produced a non-finite time")
     return figures

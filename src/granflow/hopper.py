@@ -104,10 +104,8 @@ def _solve_velocity(problem: HopperProblem, solution: dict) -> None:
     from .velocity import JumpBoundary, march_velocity
 
     law = solution["law"]
-    geo = problem.geometry
     speed = problem.inlet_velocity
-    theta_w = geo.theta_w_rad
-    hopper_lines = {"axis": ((0.0, 0.0), (1.0, 0.0)), "wall": ((0.0, 0.0), (math.cos(theta_w), math.sin(theta_w)))}
+    hopper_lines = _Hopper(problem, law).lines
     regions = solution["regions"]
     first = regions[0]
     row = first["net"].rows[0]

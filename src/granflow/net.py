@@ -141,7 +141,11 @@ class ChainBoundary:
 
 @dataclass
 class Net:
-    """The nodes of one region, by generation, with the orientation used to march them."""
+    """The nodes of one region, by generation, with the orientation used to march them.
+
+    ``stats`` holds what is derived from the nodes and worth keeping while the solve runs
+    (the Delaunay triangulation shared by every reader of the net).
+    """
 
     rows: list = field(repr=False)
     orientation: tuple

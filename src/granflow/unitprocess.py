@@ -317,7 +317,6 @@ def line_node(law, orientation, family, prev, eta_prev, line_dir, nbr, plus, gue
             psi_bar = 0.5 * (src[3] + psi_m)
             d = (sigma * math.cos(psi_bar - eps), sigma * math.sin(psi_bar - eps))
             mu = (x - src[0]) * d[0] + (y - src[1]) * d[1]
-            state["tau"] = tau
         p_plus, psi_plus = plus(x, y)
         a = 2.0 * psi_plus - 2.0 * eta
         b = 2.0 * psi_m - 2.0 * eta
