@@ -2,6 +2,7 @@
 
 import csv
 import json
+import os
 import subprocess
 import sys
 
@@ -11,8 +12,13 @@ from granflow import __version__, bench
 from granflow.cli import main
 
 
-def run(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "granflow", *args], capture_output=True, text=True, cwd=cwd)
+def run(*args, cwd=None, env_extra=None):
+    env = None
+    if env_extra:
+        env = {k: v for k, v in os.environ.items() if k != "GRANFLOW_DEBUG"}
+        env.update(env_extra)
+    return subprocess.run([sys.executable, "-m", "granflow", *args], capture_output=True, text=True, cwd=cwd,
+                          env=env)
 
 
 def test_version_and_help():
@@ -97,12 +103,25 @@ def test_bad_parameters_exit_2_with_one_line(args, name, tmp_path):
     assert not (tmp_path / "x").exists()
 
 
-def test_numerical_failure_exits_1_with_one_line(tmp_path):
+def test_a_physical_limit_exits_1_with_one_line_in_a_designers_words(tmp_path):
     out = run("hopper", "--top", "radial", "--phi-w", "25", "--out", str(tmp_path / "x"))
     assert out.returncode == 1
     lines = out.stderr.strip().splitlines()
-    assert lines[-1].startswith("granflow: numerical failure") and "characteristic" in lines[-1]
+    assert len(lines) == 1, out.stderr
+    line = lines[0]
+    assert line.startswith("granflow: physical limit: the radial top cannot carry the radial field"), line
+    assert "above the apex" in line and "Use --top flat" in line and "GRANFLOW_DEBUG=1" in line
+    # the solver's detail (the unit process, the region) only on request
+    assert "region 1" not in line and "CharacteristicCurveError" not in line
     assert not (tmp_path / "x").exists()
+
+
+def test_granflow_debug_adds_the_solvers_detail_and_the_traceback(tmp_path):
+    out = run("hopper", "--top", "radial", "--phi-w", "25", "--out", str(tmp_path / "x"),
+              env_extra={"GRANFLOW_DEBUG": "1"})
+    assert out.returncode == 1
+    assert "[solver detail: CharacteristicCurveError: the data curve is characteristic" in out.stderr
+    assert "(top arc, region 1)" in out.stderr and "Traceback" in out.stderr
 
 
 def test_no_radial_field_is_a_clear_message():

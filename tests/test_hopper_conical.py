@@ -226,6 +226,7 @@ def test_default_cone_stops_where_its_first_line_nears_the_axis():
     with pytest.raises(NumericalError, match="cannot be continued toward the axis") as info:
         granflow.solve_hopper(geometry="conical", resolution=8)
     assert "line 1" in str(info.value)
+    assert info.value.limit == "cone_largest_jump"  # a named physical limit (README, solvable domain)
 
 
 def test_default_cone_line_reaches_the_largest_jump_at_a_converged_distance_from_the_axis():
@@ -258,6 +259,7 @@ def test_default_cone_line_reaches_the_largest_jump_at_a_converged_distance_from
     with pytest.raises(NumericalError, match="reaches the axis at x=1.03") as info:
         granflow.solve_hopper(geometry="conical", resolution=12, state="filling", surcharge=1000.0)
     assert "cannot be completed next to the axis" in str(info.value)
+    assert info.value.limit == "cone_axis_region"
 
 
 def test_cli_conical_runs(tmp_path, capsys):
@@ -320,6 +322,7 @@ def test_a_cone_failing_far_from_the_axis_keeps_its_own_error():
         granflow.solve_hopper(geometry="conical", phi_w=35.0, resolution=12)
     assert "axis" not in str(info.value) and "region 2" in str(info.value)
     assert info.value.point[1] > 0.9
+    assert info.value.limit == "cone_rough_free_surface"
 
 
 def test_fully_rough_cone_under_a_surcharge_reaches_the_largest_jump_next_to_the_corner():
@@ -333,6 +336,7 @@ def test_fully_rough_cone_under_a_surcharge_reaches_the_largest_jump_next_to_the
         with pytest.raises(NumericalError, match="the largest a discontinuity can carry") as info:
             granflow.solve_hopper(geometry="conical", phi_w=35.0, surcharge=2000.0, resolution=n)
         assert "from the vertex on" in str(info.value)
+        assert info.value.limit == "cone_largest_jump"
         turns.append(info.value.line_turn)
     y = [t["y"] for t in turns]
     assert abs(y[2] - y[1]) < 0.2 * abs(y[1] - y[0]) and 0.85 < y[2] < 0.9, y

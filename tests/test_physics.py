@@ -205,3 +205,22 @@ def test_compiled_source_terms_are_the_axisymmetric_laws(state):
     # ... and is 0 on the axis itself (a chord of zero length; docs/axisymmetric.md section 5)
     assert _kernels.alpha_source(prm, 0.3, 0.0, 1e4, 0.4) == pytest.approx(plane.alpha_source(0.3, 0.0, 1e4, 0.4))
     assert float(law.alpha_source(0.3, 0.0, 1e4, 0.4)) == pytest.approx(plane.alpha_source(0.3, 0.0, 1e4, 0.4))
+
+
+def test_a_numerical_failure_explains_itself_and_a_physical_limit_names_itself():
+    from granflow.errors import PHYSICAL_LIMITS, CrossingCharacteristicsError, NumericalError
+
+    plain = CrossingCharacteristicsError("alpha characteristics cross (the net folds)", "region 7, generation 3",
+                                         (0.5, 0.125))
+    assert plain.limit is None
+    text = plain.explain()
+    assert text.startswith("the stress characteristics fold") and "0.5 m above the apex, 0.125 m from the axis" in text
+    assert "solver failure" in text and "generation" not in text  # the detail stays in str(exc)
+    assert "region 7, generation 3" in str(plain)
+    for key, (what, change) in PHYSICAL_LIMITS.items():
+        limited = NumericalError("detail", limit=key)
+        assert limited.explain() == f"{what}. {change}"
+    with pytest.raises(KeyError):
+        NumericalError("detail", limit="no such limit")
+    with pytest.raises(KeyError):
+        plain.at_limit("no such limit")

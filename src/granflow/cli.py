@@ -1,7 +1,8 @@
 """The ``granflow`` command line.
 
 Exit status: 0 success, 2 invalid input (one line naming the parameter and its valid range),
-1 numerical failure (one line saying what failed and where).  Heavy modules are imported inside
+1 numerical failure or a physical limit (one line saying what failed, where and what to change;
+``GRANFLOW_DEBUG=1`` adds the solver's detail and the traceback).  Heavy modules are imported inside
 the subcommands so that ``granflow --help`` starts fast.
 """
 
@@ -110,7 +111,11 @@ def main(argv=None) -> int:
         _say(f"granflow: error: {exc}")
         return EXIT_INPUT
     except NumericalError as exc:
-        _say(f"granflow: numerical failure: {exc}")
+        _say(_numerical_failure(exc))
+        if os.environ.get("GRANFLOW_DEBUG"):
+            import traceback
+
+            traceback.print_exception(exc, file=sys.stderr)
         return EXIT_NUMERICAL
     except GranflowError as exc:
         _say(f"granflow: error: {exc}")
@@ -127,6 +132,16 @@ def main(argv=None) -> int:
         _say(f"granflow: internal error (a bug, please report it; GRANFLOW_DEBUG=1 shows the traceback): "
              f"{type(exc).__name__}: {exc}{_origin(exc)}")
         return EXIT_NUMERICAL
+
+
+def _numerical_failure(exc: NumericalError) -> str:
+    """The one line of a numerical failure: in a designer's words by default, with the solver's
+    detail (the exception's message: region, generation, unit process) under ``GRANFLOW_DEBUG=1``."""
+    kind = "physical limit" if exc.limit else "numerical failure"
+    line = f"granflow: {kind}: {exc.explain()}"
+    if os.environ.get("GRANFLOW_DEBUG"):
+        return f"{line} [solver detail: {type(exc).__name__}: {exc}]"
+    return f"{line} (GRANFLOW_DEBUG=1 shows the solver's detail)"
 
 
 def _say(line):

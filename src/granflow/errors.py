@@ -35,25 +35,88 @@ class ParameterError(GranflowError, ValueError):
 class NumericalError(GranflowError, RuntimeError):
     """The computation failed for valid input.
 
+    Two kinds are told apart by :attr:`limit`.  A failure with a ``limit`` is a named physical
+    limit: the continuum problem has no solution of the implemented structure for these inputs
+    (each is listed in :data:`PHYSICAL_LIMITS` and in the README's solvable domain).  A failure
+    without one, for input inside the solvable domain, is a failure of the solver.
+
     Parameters
     ----------
     message : str
-        What failed.
+        What failed, with the solver's detail (the exception's ``str``).
     where : str, optional
         The region, node or point where it failed (appended to the message).
     point : tuple of float, optional
         ``(x, y)`` of the failure, when it has one.
+    limit : str, optional
+        The key in :data:`PHYSICAL_LIMITS` of the physical limit reached.
     """
 
-    def __init__(self, message: str, where: str | None = None, point=None):
+    #: What failed, in the words of a silo designer (the first part of :meth:`explain`).
+    plain = "the stress field could not be computed"
+
+    def __init__(self, message: str, where: str | None = None, point=None, limit: str | None = None):
+        if limit is not None and limit not in PHYSICAL_LIMITS:
+            raise KeyError(f"unknown physical limit {limit!r}")
         self.where = where
         self.point = None if point is None else (float(point[0]), float(point[1]))
+        self.limit = limit
         text = message
         if where:
             text += f" ({where})"
         if self.point is not None:
             text += f" at x={self.point[0]:.6g} m, y={self.point[1]:.6g} m"
         super().__init__(text)
+
+    def at_limit(self, limit: str) -> "NumericalError":
+        """This error, marked as the physical limit ``limit`` (a key of :data:`PHYSICAL_LIMITS`)."""
+        if limit not in PHYSICAL_LIMITS:
+            raise KeyError(f"unknown physical limit {limit!r}")
+        self.limit = limit
+        return self
+
+    def explain(self) -> str:
+        """One line for a designer: what failed, where (height above the apex and distance
+        from the axis) and what can be changed.  The solver's detail stays in ``str(self)``."""
+        place = ""
+        if self.point is not None:
+            place = f" at {self.point[0]:.3g} m above the apex, {abs(self.point[1]):.3g} m from the axis"
+        if self.limit is not None:
+            what, change = PHYSICAL_LIMITS[self.limit]
+            return f"{what}{place}. {change}"
+        return (f"{self.plain}{place}. The inputs lie inside the solvable domain, so this is a solver "
+                "failure: please report it with the command line; a finer or coarser --resolution may "
+                "get past it meanwhile")
+
+
+#: The physical limits a valid case can reach: key -> (what happens, what the user can change).
+#: Each is a place where the continuum problem has no solution of the implemented structure;
+#: the README's solvable-domain table names the same keys.
+PHYSICAL_LIMITS = {
+    "radial_top_characteristic": (
+        "the radial top cannot carry the radial field here: the top arc is a stress characteristic "
+        "near the wall (the wall friction is too high for the radial top)",
+        "Use --top flat, or a wall friction below the limit (about 19 deg at phi = 30 deg)"),
+    "no_admissible_line": (
+        "no stress discontinuity that the material admits can leave this corner: the states on "
+        "its two sides cannot be joined",
+        "The hopper is too flat or the wall too rough for this structure: try a steeper hopper "
+        "(smaller --theta-w) or less wall friction"),
+    "cone_largest_jump": (
+        "conical hopper: the first stress discontinuity reaches the largest jump a discontinuity "
+        "can carry before it reaches the axis, so the wedge's pattern of lines has no conical "
+        "counterpart here",
+        "Use --top radial for the cone's radial field, or a wedge (--geometry wedge)"),
+    "cone_axis_region": (
+        "conical hopper: a stress discontinuity reaches the axis, but the region below it cannot be "
+        "completed next to the axis (its hoop stress is singular there), so the wedge's pattern of "
+        "lines has no conical counterpart here",
+        "Use a wedge (--geometry wedge), or --top radial for the cone's radial field"),
+    "cone_rough_free_surface": (
+        "conical hopper with a fully rough wall under a free surface: the corner region folds in "
+        "the thin layer next to the wall",
+        "Give a small surcharge, a wall friction below phi, or use a wedge"),
+}
 
 
 class CharacteristicCurveError(NumericalError):
@@ -63,13 +126,19 @@ class CharacteristicCurveError(NumericalError):
     runs along the curve instead of leaving it.
     """
 
+    plain = "a boundary or a stress discontinuity runs along a stress characteristic, so it does not determine the stress field"
+
 
 class CrossingCharacteristicsError(NumericalError):
     """Two characteristics of one family cross: the net folds and the field is multivalued."""
 
+    plain = "the stress characteristics fold (the computed field would take two values at one point)"
+
 
 class ConvergenceError(NumericalError):
     """An iteration (unit-process corrector, Newton, shooting) did not converge."""
+
+    plain = "an iteration of the solver did not converge"
 
 
 class NoSolutionError(ParameterError):

@@ -18,7 +18,7 @@ import numpy as np
 
 from . import exact
 from ._version import __version__
-from .errors import NumericalError, ParameterError
+from .errors import CharacteristicCurveError, NumericalError, ParameterError
 from .corner_net import corner_region_net
 from .interpolate import TriangulatedField
 from .velocity import SlipBoundary
@@ -227,8 +227,11 @@ def _solve_radial_top(problem: HopperProblem) -> dict:
     psi_a = axis_psi(problem.state, psi[0])
     # The ends of the arc lie on the axis and the wall: their psi is the boundary's own.
     psi[0], psi[-1] = psi_a, psi_w
-    data = CauchyData(law, x, y, mat.unit_weight * radius * s, psi, downstream=(-1.0, 0.0),
-                      where="top arc, region 1")
+    try:
+        data = CauchyData(law, x, y, mat.unit_weight * radius * s, psi, downstream=(-1.0, 0.0),
+                          where="top arc, region 1")
+    except CharacteristicCurveError as exc:
+        raise exc.at_limit("radial_top_characteristic")
     axis = LineBoundary((0.0, 0.0), (1.0, 0.0), psi_a, name="axis")
     wall = LineBoundary((0.0, 0.0), (math.cos(theta_w), math.sin(theta_w)), psi_w, name="wall")
     left, right = (wall, axis) if data.reversed else (axis, wall)
@@ -387,8 +390,10 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
                 line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}")
                 left, right = (line, boundary) if data.reversed else (boundary, line)
                 # the region ends below the outlet once its line has reached a boundary or the outlet
+                # a fully rough cone under a free surface folds in the corner field's envelope layer
+                limit = "cone_rough_free_surface" if law.axisymmetric and rough and corner_field is not None else None
                 net = _march_line_region(law, data.orientation, data.row(True, True), left, right, hopper, name,
-                                         line if on == "wall" else None)
+                                         line if on == "wall" else None, limit)
                 orientation = data.orientation
         line.plus = None  # the line is done: drop its reader of the upstream region
         plus_net.release()
@@ -522,10 +527,10 @@ def _rough_wall_region(law, hopper, vertex, plus, plus_state, plus_orientation, 
     return net, line, orientation, line, wall
 
 
-def _march_line_region(law, orientation, row, left, right, hopper, name, wall_line):
+def _march_line_region(law, orientation, row, left, right, hopper, name, wall_line, limit=None):
     """:func:`granflow.net.march` of a region down to the outlet; in a cone, a failure of the
     region below a line from the wall (``wall_line``) is explained by :func:`_conical_axis_failure`
-    where that applies."""
+    where that applies; any other failure is marked as the physical limit ``limit`` if given."""
     try:
         return march(law, orientation, row, left=left, right=right, stop_below=hopper.x_out,
                      max_generations=MAX_GENERATIONS, name=name)
@@ -533,6 +538,8 @@ def _march_line_region(law, orientation, row, left, right, hopper, name, wall_li
         failure = _conical_axis_failure(wall_line, exc, law.phi) if law.axisymmetric and wall_line else None
         if failure is not None:
             raise failure from exc
+        if limit is not None:
+            raise exc.at_limit(limit)
         raise
 
 
@@ -566,7 +573,7 @@ def _conical_axis_failure(line, cause, phi):
                 f"there is not the axis value, so its hoop-stress terms (~1/y) are singular, and the wedge's "
                 f"structure of lines reflecting at the axis does not carry over to the cone (README, Conical "
                 f"hoppers); cause: {cause}")
-        return NumericalError(text)
+        return NumericalError(text, limit="cone_axis_region")
     turn = _line_turn_point(line)
     if turn is None and last["y"] > 0.25 * line.nodes[0]["y"]:
         return None  # not near the axis: the failure is the region's own (the caller re-raises it)
@@ -576,7 +583,7 @@ def _conical_axis_failure(line, cause, phi):
                 f"state (psi- - psi+ = {jump:.1f} deg at its last node, {len(line.nodes)} nodes), and the "
                 f"wedge's structure of lines reflecting at the axis does not carry over to the cone (README, "
                 f"Conical hoppers); cause: {cause}")
-        return NumericalError(text, line.name, (last["x"], last["y"]))
+        return NumericalError(text, line.name, (last["x"], last["y"]), limit="cone_largest_jump")
     bound = (1.0 - math.sin(phi)) / (1.0 + math.sin(phi))
     near_axis = turn["y"] < 0.25 * line.nodes[0]["y"]
     where = ("; the wedge's lines reflecting at the axis have no conical counterpart" if near_axis else
@@ -586,7 +593,7 @@ def _conical_axis_failure(line, cause, phi):
             f"discontinuity can carry (p-/p+ = (1 - sin phi)/(1 + sin phi) = {bound:.3f}, psi jumping 90 deg, "
             f"the line horizontal), {turn['y']:.3g} m from the axis{where} (README, Conical hoppers); "
             f"cause: {cause}")
-    error = NumericalError(text, f"{line.name} turns horizontal", (turn["x"], turn["y"]))
+    error = NumericalError(text, f"{line.name} turns horizontal", (turn["x"], turn["y"]), limit="cone_largest_jump")
     error.line_turn = turn
     return error
 

@@ -477,8 +477,11 @@ def vertex_jump(psi_plus, psi_minus, phi, inside, orientation, name="vertex", ve
             if inside(d):
                 candidates.append((ratio, eta, d))
     if len(candidates) != 1:
+        # none: the two states cannot be joined by any admissible line (a physical limit of this
+        # structure; the vertex states are exact uniform states or converged ones)
         raise NumericalError(f"no unique admissible discontinuity leaves the vertex of {name} "
-                             f"({len(candidates)} candidates)", name, vertex)
+                             f"({len(candidates)} candidates)", name, vertex,
+                             limit="no_admissible_line" if not candidates else None)
     return candidates[0]
 
 
