@@ -136,7 +136,10 @@ def test_interrupted_sweep_rerun_recomputes_only_the_unfinished_cases(tmp_path, 
     assert len(folders) == 3 and not (out / "sweep_wall_pressure.png").exists()
     mtimes = {name: (p / "summary.json").stat().st_mtime_ns for name, p in folders.items()}
     lost, gone = "phi_w=4,resolution=6,top=radial", "phi_w=8,resolution=6,top=radial"
-    (folders[lost] / "summary.json").unlink()  # as if killed before the folder was complete
+    # as if killed before the folder was complete: its hidden staging folder, without summary.json
+    (folders[lost] / "summary.json").unlink()
+    (folders[lost] / ".granflow").write_text("granflow staging folder: pid 999999999 host nowhere\n")
+    folders[lost].rename(out / f".{lost}.granflow-staging-abcd1234")
     for f in folders[gone].iterdir():
         f.unlink()
     folders[gone].rmdir()
@@ -149,6 +152,7 @@ def test_interrupted_sweep_rerun_recomputes_only_the_unfinished_cases(tmp_path, 
         changed = (p / "summary.json").stat().st_mtime_ns != mtimes[name]
         assert changed == (name in (lost, gone)), name
     assert [r["status"] for r in read_csv(out / "sweep.csv")] == ["ok"] * 3
+    assert sorted(p.name for p in out.iterdir()) == sorted([*folders, "sweep.csv"])  # the staging folder removed
     # a finished case with other inputs (here the inlet velocity) is not taken for this one
     assert main(args + ["--inlet-velocity", "0.2"]) == 0
     assert "ran 3, skipped 0 finished" in capsys.readouterr().out

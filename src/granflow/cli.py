@@ -115,10 +115,10 @@ def main(argv=None) -> int:
     except GranflowError as exc:
         _say(f"granflow: error: {exc}")
         return EXIT_INPUT
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:  # also SIGTERM of a sweep (granflow._workers.Terminated)
         _say("granflow: interrupted (a results folder is replaced only when complete: run the same "
              "command again to finish)")
-        return EXIT_INTERRUPTED
+        return getattr(exc, "exit_status", EXIT_INTERRUPTED)
     except Exception as exc:
         # Not a failure granflow raises on purpose: a bug.  One line for the user, the traceback
         # on request.
@@ -144,26 +144,6 @@ def _origin(exc) -> str:
     return f" (in {os.path.basename(frame.filename)} line {frame.lineno}, {frame.name})"
 
 
-def _check_out(path) -> None:
-    """Fail before solving if the results folder ``path`` cannot be written."""
-    from pathlib import Path
-
-    target = Path(path)
-    if target.exists() and not target.is_dir():
-        raise ParameterError("out", f"{str(path)!r} exists and is not a folder; give a folder to write or create")
-    ancestor = target.absolute().parent
-    while not ancestor.exists() and ancestor != ancestor.parent:
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        raise ParameterError("out", f"cannot create {str(path)!r}: {str(ancestor)!r} is not a folder")
-    import tempfile
-
-    try:  # a real probe: permissions, read-only and special file systems alike
-        os.rmdir(tempfile.mkdtemp(prefix=".granflow-probe.", dir=ancestor))
-    except OSError as exc:
-        raise ParameterError("out", f"cannot write {str(path)!r} in {str(ancestor)!r}: {exc.strerror or exc}") from None
-
-
 def _fully_rough_notice(inputs) -> str | None:
     if inputs["phi_w"] >= inputs["phi"]:
         return (f"granflow: notice: phi_w = {inputs['phi_w']:g} >= phi = {inputs['phi']:g}: the wall is fully "
@@ -174,12 +154,13 @@ def _fully_rough_notice(inputs) -> str | None:
 
 def _cmd_hopper(args) -> int:
     from .config import PROBLEM_KEYS, resolve
+    from .outdir import check_results_out, recover
     from .problem import HopperProblem
     from .sweep import solve_and_save
 
     values = resolve(args, HOPPER_OPTIONS + HOPPER_RUN_OPTIONS)
     problem = HopperProblem.from_inputs(**{k: values[k] for k in PROBLEM_KEYS})
-    _check_out(values["out"])
+    recover(check_results_out(values["out"], inputs=[args.config]))  # before solving
     notice = _fully_rough_notice(problem.inputs())
     if notice:
         _say(notice)
@@ -218,6 +199,7 @@ def _read_sweep_config(path, options) -> dict:
 
 def _cmd_sweep(args) -> int:
     from .config import PROBLEM_KEYS, defaults, given, options_by_name
+    from .outdir import check_sweep_out
     from .problem import HopperProblem
     from .sweep import Case, build_cases, parse_values, run_sweep
 
@@ -244,7 +226,7 @@ def _cmd_sweep(args) -> int:
         except ParameterError as exc:
             raise ParameterError(exc.name, f"{exc} (case {case.name})") from None
         cases.append(Case(swept=case.swept, inputs=problem.inputs()))
-    _check_out(values["out"])
+    check_sweep_out(values["out"], [case.name for case in cases], inputs=[args.config])  # before solving
     rough = [case for case in cases if _fully_rough_notice(case.inputs)]
     if rough:
         _say(f"granflow: notice: {len(rough)} case(s) with phi_w >= phi: the wall is fully rough (phi_w is "

@@ -13,25 +13,23 @@ A results folder holds
 * ``report.html`` -- one self-contained page with the figures and the key numbers
   (:mod:`granflow.report`); without figures it holds the tables only.
 
-The folder is written whole or not at all: everything goes to a temporary sibling folder that
-replaces the target only when complete.  :func:`load` reads ``summary.json``, ``wall.csv`` and
-``field.npz`` back (the other files are derived from them).
+The folder is written whole or not at all: everything goes to a hidden staging folder beside it
+that replaces the target only when complete (:func:`granflow.outdir.staged`).  :func:`load`
+reads ``summary.json``, ``wall.csv`` and ``field.npz`` back (the other files are derived from
+them).
 """
 
 from __future__ import annotations
 
 import csv
 import json
-import os
-import shutil
-import tempfile
 from dataclasses import dataclass
 from dataclasses import field as dataclass_field
 from pathlib import Path
 
 import numpy as np
 
-from .errors import GranflowError, NumericalError, ParameterError
+from .errors import GranflowError, NumericalError
 
 WALL_COLUMNS = ("x", "y", "s", "sigma_n", "tau", "u_t", "region")
 
@@ -67,22 +65,18 @@ class HopperResult:
     solution: dict | None = dataclass_field(default=None, repr=False, compare=False)
 
     def save(self, path, figures=True) -> Path:
-        """Write the results folder ``path`` atomically (replacing an existing one whole).
+        """Write the results folder ``path`` atomically, replacing an existing one whole.
+
+        Only a missing or empty folder or a granflow results folder is replaced; anything else
+        is a ``ParameterError`` of ``out`` (:mod:`granflow.outdir` has the rules, the atomic
+        exchange and the clean-up of what killed runs left).
 
         ``figures=False`` skips the PNG figures (:mod:`granflow.plotting`); ``report.html`` is
         then written with the tables only.  Returns the folder's ``Path``.
         """
-        target = Path(path)
-        parent = target.resolve().parent
-        try:
-            parent.mkdir(parents=True, exist_ok=True)
-            staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
-        except OSError as exc:
-            raise ParameterError("out", f"cannot write the results folder {str(target)!r}: {exc.strerror}") from None
-        try:
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it private; results are ordinary files
+        from .outdir import staged
+
+        with staged(path) as staging:
             # uncompressed: float fields shrink by a third at most, and compression costs 30 times the write
             np.savez(staging / "field.npz", **self.field)
             _write_csv(staging / "wall.csv", self.wall, [c for c in WALL_COLUMNS if c in self.wall])
@@ -99,11 +93,7 @@ class HopperResult:
             with open(staging / "summary.json", "w", encoding="utf-8") as fh:
                 json.dump(self.summary, fh, indent=2, allow_nan=False)
                 fh.write("\n")
-            _replace_dir(staging, target)
-        except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)
-            raise
-        return target
+        return Path(path)
 
 
 def _write_csv(path, columns, names):
@@ -121,19 +111,6 @@ def _fmt(value):
     if isinstance(value, (int, np.integer)):
         return str(int(value))
     return repr(float(value))
-
-
-def _replace_dir(staging: Path, target: Path):
-    if target.exists():
-        if not target.is_dir():
-            raise ParameterError("out", f"{str(target)!r} exists and is not a folder")
-        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.resolve().parent))
-        os.rmdir(old)
-        os.replace(target, old)
-        os.replace(staging, target)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.replace(staging, target)
 
 
 def load(path) -> HopperResult:

@@ -36,6 +36,8 @@ from .errors import ConfigError
 #: Columns of ``sweep.csv`` after the swept parameters.
 RESULT_COLUMNS = ("status", "n_discontinuities", "wall_sigma_n_max", "wall_sigma_n_mean", "discharge_rate",
                   "runtime_s")
+#: The ``sweep.csv`` row of a case not finished yet (the table is rewritten after each case).
+PENDING_ROW = {**dict.fromkeys(RESULT_COLUMNS), "status": "pending"}
 CSV_NAME = "sweep.csv"
 OVERLAY_NAME = "sweep_wall_pressure.png"
 #: A range that would give more values than this is taken for a typo.
@@ -277,7 +279,10 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
     ----------
     cases : list of Case
     out : path
-        The sweep folder (created if missing).
+        The sweep folder (created if missing): missing, empty or the folder of an earlier sweep;
+        each case folder in it is replaced only if it is missing, empty or a granflow results
+        folder (:func:`granflow.outdir.check_sweep_out`; else a ``ParameterError`` before any
+        case runs).
     jobs : int, optional
         Local worker processes (default: the number of CPUs); 1 runs the cases in this process.
     scheduler : str, optional
@@ -286,9 +291,20 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
         Draw each case's figures; draw ``sweep_wall_pressure.png``.
     echo : callable
         Where the progress lines go.
+
+    ``sweep.csv`` is written (whole, atomically) before the first case and again after each
+    finished one, so an interrupted sweep leaves a valid table: the cases not finished yet
+    have the status ``pending`` and empty results.
     """
+    from contextlib import closing
+
+    from .outdir import check_sweep_out, leftovers, recover
+
+    real = check_sweep_out(out, [case.name for case in cases])
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    for name, found in leftovers(real).items():  # of a sweep that was killed
+        recover(real / name, found)
     rows = [None] * len(cases)
     todo = []
     for i, case in enumerate(cases):
@@ -306,12 +322,15 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
     folders = [str((out / cases[i].name).resolve()) for i in todo]
     inputs = [cases[i].inputs for i in todo]
     runner = _run_dask if scheduler else _run_local
-    for k, row in runner(inputs, folders, figures, jobs, scheduler):
-        rows[todo[k]] = row
+    csv_path = write_csv(out / CSV_NAME, cases, rows)
+    # closing: an interrupt stops the workers here, not whenever the generator is collected
+    with closing(runner(inputs, folders, figures, jobs, scheduler)) as finished:
+        for k, row in finished:
+            rows[todo[k]] = row
+            write_csv(csv_path, cases, rows)  # an interrupted sweep leaves the table of what finished
     for i in todo:  # after the progress bar has gone
         if rows[i]["status"] != "ok":
             echo(f"case {cases[i].name} failed: {rows[i]['status']}")
-    csv_path = write_csv(out / CSV_NAME, cases, rows)
     overlay_path = None
     if overlay:
         overlay_path = _overlay(out, cases, rows)
@@ -341,27 +360,49 @@ def _run_local(inputs, folders, figures, jobs, scheduler=None):
                 yield k, row
             return
         import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures import ProcessPoolExecutor
+
+        from . import _workers
 
         # spawn: the same behaviour on every platform, and no fork of a process with threads
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_one_thread_per_worker)
+                                   initializer=_start_worker, initargs=(os.getpid(),))
+        done = False
         try:
-            futures = {pool.submit(run_case, i, f, figures): k for k, (i, f) in enumerate(zip(inputs, folders))}
-            for future in as_completed(futures):
-                try:
-                    row = future.result()
-                except Exception as exc:  # noqa: BLE001 - a worker process died
-                    row = dict.fromkeys(RESULT_COLUMNS)
-                    row["status"] = failure_status(exc)
-                bar.update()
-                yield futures[future], row
+            with _workers.sigterm_raises():  # SIGTERM, SIGINT: the workers are stopped in finally
+                yield from _collect(pool, inputs, folders, figures, bar)
+            done = True
         finally:
+            if not done:
+                _workers.terminate(pool)
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _collect(pool, inputs, folders, figures, bar):
+    """Submit the cases to ``pool``; yield ``(k, row)`` as they finish."""
+    from concurrent.futures import as_completed
+
+    futures = {pool.submit(run_case, i, f, figures): k for k, (i, f) in enumerate(zip(inputs, folders))}
+    for future in as_completed(futures):
+        try:
+            row = future.result()
+        except Exception as exc:  # noqa: BLE001 - a worker process died
+            row = dict.fromkeys(RESULT_COLUMNS)
+            row["status"] = failure_status(exc)
+        bar.update()
+        yield futures[future], row
 
 
 #: Thread pools of the numerical libraries, limited to one thread in each worker process.
 SINGLE_THREAD_ENVIRONMENT = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def _start_worker(parent_pid):
+    """Initializer of a local worker process: one thread, and no life beyond the sweep's."""
+    from ._workers import watch_parent
+
+    _one_thread_per_worker()
+    watch_parent(parent_pid)
 
 
 def _one_thread_per_worker():
@@ -407,18 +448,22 @@ def _run_dask(inputs, folders, figures, jobs, scheduler):
 
 
 def write_csv(path: Path, cases, rows) -> Path:
-    """``sweep.csv``: the swept parameters, then :data:`RESULT_COLUMNS`; written atomically."""
+    """``sweep.csv``: the swept parameters, then :data:`RESULT_COLUMNS`; written atomically.
+
+    A row that is ``None`` (a case not finished yet) is :data:`PENDING_ROW`.
+    """
     names = sorted({name for case in cases for name in case.swept})
     with atomic_file(path, "w", newline="", encoding="utf-8") as fh:
         writer = csv.writer(fh)
         writer.writerow([*names, *RESULT_COLUMNS])
         for case, row in zip(cases, rows):
+            row = row or PENDING_ROW
             writer.writerow([_cell(case.swept[n]) for n in names] + [_cell(row[c]) for c in RESULT_COLUMNS])
     return path
 
 
 def _cell(value):
-    if value is None:
+    if value is None:  # a result a case does not have, or a case not finished yet
         return ""
     if isinstance(value, float):
         return repr(value)
