@@ -233,7 +233,8 @@ def _cmd_sweep(args) -> int:
              "replaced by phi: wall shear = sigma_n tan(phi), the material shears along the wall)")
     print(f"sweep of {len(cases)} case(s) into {values['out']}/")
     report = run_sweep(cases, values["out"], jobs=jobs, scheduler=values["scheduler"],
-                       figures=not values["no_figures"], overlay=not values["no_overlay"], echo=print)
+                       figures=not values["no_figures"], overlay=not values["no_overlay"], echo=print,
+                       inputs=[args.config])
     ok = len(cases) - len(report.failed)
     print(f"{len(cases)} case(s): {ok} ok, {len(report.failed)} failed; ran {len(report.ran)}, "
           f"skipped {len(report.skipped)} finished")

@@ -272,7 +272,8 @@ class SweepReport:
         return [case for case, row in zip(self.cases, self.rows) if row["status"] != "ok"]
 
 
-def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True, echo=print) -> SweepReport:
+def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True, echo=print,
+              inputs=()) -> SweepReport:
     """Run the unfinished ``cases`` into ``out/<case name>/``, then write ``sweep.csv`` and the overlay.
 
     Parameters
@@ -291,6 +292,9 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
         Draw each case's figures; draw ``sweep_wall_pressure.png``.
     echo : callable
         Where the progress lines go.
+    inputs : list of path
+        The input files (the ``--config`` file): the sweep folder may hold them besides
+        granflow's own, a case folder may not.
 
     ``sweep.csv`` is written (whole, atomically) before the first case and again after each
     finished one, so an interrupted sweep leaves a valid table: the cases not finished yet
@@ -300,7 +304,7 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
 
     from .outdir import check_sweep_out, leftovers, recover
 
-    real = check_sweep_out(out, [case.name for case in cases])
+    real = check_sweep_out(out, [case.name for case in cases], inputs)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     for name, found in leftovers(real).items():  # of a sweep that was killed
