@@ -94,7 +94,7 @@ PROBLEM_KEYS = tuple(option.name for option in HOPPER_OPTIONS)
 
 #: The options of ``granflow hopper`` that say what to write, not what to solve.
 HOPPER_RUN_OPTIONS = (
-    Option("out", str, "granflow-results", "results folder (replaced whole, written atomically)"),
+    Option("out", str, "granflow-results", "results folder (written atomically; an existing one is replaced whole only if granflow wrote it)"),
     Option("json", bool, False, "print summary.json to standard output"),
     Option("no_figures", bool, False, "do not draw the figures (mesh.png, stress.png, wall_pressure.png, "
            "velocity.png)"),

@@ -151,11 +151,12 @@ def _check_writable(path, real: Path) -> None:
         raise ParameterError("out", f"cannot write {str(path)!r} in {str(ancestor)!r}: {exc.strerror or exc}") from None
 
 
-def check_results_out(path, inputs=()) -> Path:
+def check_results_out(path, inputs=(), probe=True) -> Path:
     """The real path of the results folder ``path`` if granflow may replace it, else a
     ``ParameterError`` of ``out`` saying why (nothing is touched).
 
-    ``inputs`` are the input files (``--config``), which the folder may not hold.
+    ``inputs`` are the input files (``--config``), which the folder may not hold.  ``probe``
+    tries to create a folder beside it (a sweep probes its folder once for all cases).
     """
     real = _real(path)
     shown = repr(str(path)) + (f" (a link to {str(real)!r})" if os.path.islink(path) else "")
@@ -170,7 +171,8 @@ def check_results_out(path, inputs=()) -> Path:
             raise ParameterError("out", f"{shown} is a folder that is not a granflow results folder (no "
                                  f"{SUMMARY} written by granflow): granflow replaces only its own results; "
                                  "give a new or empty folder")
-    _check_writable(path, real)
+    if probe:
+        _check_writable(path, real)
     return real
 
 
@@ -190,7 +192,7 @@ def check_sweep_out(path, case_names=(), inputs=()) -> Path:
                                  "folder or the folder of an earlier sweep")
     _check_writable(path, real)
     for name in case_names:
-        check_results_out(Path(path) / name, inputs)
+        check_results_out(Path(path) / name, inputs, probe=False)
     return real
 
 
@@ -269,7 +271,7 @@ def remove(folder: Path) -> None:
 def _unlink(path: Path):
     try:
         path.unlink()
-    except FileNotFoundError:
+    except OSError:  # gone already, or not ours to remove: a leftover stays, nothing fails
         pass
 
 

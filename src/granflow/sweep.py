@@ -12,7 +12,14 @@
 A case is finished when its folder holds a ``summary.json`` whose ``inputs`` are the case's:
 :meth:`HopperResult.save` writes a results folder whole (``summary.json`` last, inside a staging
 folder that replaces the target only when complete), so a sweep that is interrupted and run
-again skips the finished cases and recomputes the others, losing none.
+again skips the finished cases and recomputes the others, losing none.  ``sweep.csv`` is
+rewritten after every finished case (the others ``pending``), and no local worker process
+outlives an interrupted, terminated or killed sweep (:mod:`granflow._workers`).
+
+A sweep deletes nothing it did not write: its folder must be missing, empty or the folder of
+an earlier sweep (it may also hold the sweep's configuration file), and a case folder is
+replaced only if it is missing, empty or a granflow results folder
+(:func:`granflow.outdir.check_sweep_out`); otherwise the sweep stops before its first case.
 
 Only the standard library is imported at module level; numpy, matplotlib, tqdm and dask are
 imported where they are used.
