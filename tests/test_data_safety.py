@@ -363,3 +363,21 @@ def test_a_killed_sweep_leaves_no_worker_and_a_valid_table(signum, tmp_path):
             assert float(row["wall_sigma_n_max"]) > 0 and _complete(folder) == float(row["phi_w"])
         else:  # a case not finished: no folder, or one that finished after the last table
             assert row["wall_sigma_n_max"] == "" and (not folder.exists() or _complete(folder))
+
+
+def test_a_large_table_is_rewritten_within_its_share_of_the_time(monkeypatch, tmp_path):
+    from granflow import sweep
+
+    writes = []
+
+    def slow_write(path, cases, rows):  # as a table of some 1,000 cases
+        writes.append(time.monotonic())
+        time.sleep(0.02)
+
+    monkeypatch.setattr(sweep, "write_csv", slow_write)
+    table = sweep._Table(tmp_path / "sweep.csv", [], [])
+    start = time.monotonic()
+    while time.monotonic() - start < 1.0:  # cases finishing faster than the table is written
+        table.update()
+    # a write of 0.02 s at most every 0.02 / TABLE_TIME_SHARE = 0.4 s: 3 in the second, not 50
+    assert 2 <= len(writes) <= 4

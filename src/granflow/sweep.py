@@ -46,6 +46,8 @@ RESULT_COLUMNS = ("status", "n_discontinuities", "wall_sigma_n_max", "wall_sigma
 #: The ``sweep.csv`` row of a case not finished yet (the table is rewritten after each case).
 PENDING_ROW = {**dict.fromkeys(RESULT_COLUMNS), "status": "pending"}
 CSV_NAME = "sweep.csv"
+#: The largest share of a sweep's time spent rewriting ``sweep.csv`` as cases finish.
+TABLE_TIME_SHARE = 0.05
 OVERLAY_NAME = "sweep_wall_pressure.png"
 #: A range that would give more values than this is taken for a typo.
 MAX_RANGE_VALUES = 10_000
@@ -305,7 +307,8 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
 
     ``sweep.csv`` is written (whole, atomically) before the first case and again after each
     finished one, so an interrupted sweep leaves a valid table: the cases not finished yet
-    have the status ``pending`` and empty results.
+    have the status ``pending`` and empty results (in a large sweep the table is rewritten
+    less often, see :class:`_Table`; the finished cases' folders are complete either way).
     """
     from contextlib import closing
 
@@ -313,7 +316,7 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
 
     real = check_sweep_out(out, [case.name for case in cases], inputs)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    real.mkdir(parents=True, exist_ok=True)  # real: also where a link to a folder not made yet points
     for name, found in leftovers(real).items():  # of a sweep that was killed
         recover(real / name, found)
     rows = [None] * len(cases)
@@ -333,12 +336,13 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
     folders = [str((out / cases[i].name).resolve()) for i in todo]
     inputs = [cases[i].inputs for i in todo]
     runner = _run_dask if scheduler else _run_local
-    csv_path = write_csv(out / CSV_NAME, cases, rows)
+    table = _Table(out / CSV_NAME, cases, rows)
     # closing: an interrupt stops the workers here, not whenever the generator is collected
     with closing(runner(inputs, folders, figures, jobs, scheduler)) as finished:
         for k, row in finished:
             rows[todo[k]] = row
-            write_csv(csv_path, cases, rows)  # an interrupted sweep leaves the table of what finished
+            table.update()  # an interrupted sweep leaves the table of what finished
+    csv_path = table.write()
     for i in todo:  # after the progress bar has gone
         if rows[i]["status"] != "ok":
             echo(f"case {cases[i].name} failed: {rows[i]['status']}")
@@ -347,6 +351,30 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
         overlay_path = _overlay(out, cases, rows)
     return SweepReport(cases=cases, rows=rows, ran=[cases[i] for i in todo], skipped=skipped, csv_path=csv_path,
                        overlay_path=overlay_path)
+
+
+class _Table:
+    """``sweep.csv`` of a running sweep, rewritten as its cases finish.
+
+    A rewrite after each case, except that the time spent writing stays below
+    :data:`TABLE_TIME_SHARE` of the sweep's: a table of 10,000 cases takes about 0.2 s to
+    write, and cases can finish faster than that.
+    """
+
+    def __init__(self, path, cases, rows):
+        self.path, self.cases, self.rows = path, cases, rows
+        self.write()
+
+    def write(self) -> Path:
+        start = time.monotonic()
+        write_csv(self.path, self.cases, self.rows)
+        end = time.monotonic()
+        self.next_write = end + (end - start) / TABLE_TIME_SHARE
+        return self.path
+
+    def update(self):
+        if time.monotonic() >= self.next_write:
+            self.write()
 
 
 def _progress(total):
