@@ -2,6 +2,7 @@
 leftovers of killed runs, and sweeps whose workers end with them (granflow.outdir, granflow._workers)."""
 
 import csv
+import errno
 import json
 import os
 import signal
@@ -232,6 +233,34 @@ def test_a_run_killed_while_replacing_leaves_a_complete_result(mode, tmp_path, f
         assert snapshot(out) == old_bytes
     fast_result.save(out, figures=False)  # the next run removes what is left
     assert [p.name for p in work.iterdir()] == ["run"]
+
+
+@pytest.mark.parametrize("code", [errno.EINVAL, errno.ENOSYS, errno.EACCES])
+def test_a_file_system_without_the_exchange_falls_back_to_two_renames(code, tmp_path, fast_result, monkeypatch):
+    import ctypes
+
+    calls = []
+
+    def renameat2(*args):  # as the C function answers: -1 and errno
+        calls.append(args)
+        ctypes.set_errno(code)
+        return -1
+
+    monkeypatch.setattr(outdir, "_renameat2", lambda: renameat2)
+    stages = []
+    monkeypatch.setattr(outdir, "_swap_window", stages.append)
+    out = tmp_path / "run"
+    fast_result.save(out, figures=False)
+    (out / "stale.txt").write_text("old")
+    if code == errno.EACCES:  # a real failure is not hidden by the fallback
+        with pytest.raises(PermissionError):
+            fast_result.save(out, figures=False)
+        assert (out / "stale.txt").exists()
+    else:
+        fast_result.save(out, figures=False)
+        assert stages == ["between renames"] and not (out / "stale.txt").exists()
+    assert len(calls) == 1 and calls[0][4] == 2  # RENAME_EXCHANGE
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]
 
 
 def test_leftovers_of_killed_runs_are_removed_and_nothing_else(tmp_path, fast_result):

@@ -8,6 +8,8 @@
   (``prctl(PR_SET_PDEATHSIG)``; the pool starts its workers from the thread that submits the
   cases, which lives as long as the sweep), and everywhere a daemon thread polls the parent's
   process id and ends the worker when it changes (the orphan was adopted by another process).
+  Windows does not re-parent orphans: there a worker ends when it next reads from the pool's
+  broken pipe, after the case it is running (and at most one queued).
 
 A worker killed in the middle of a case leaves that case's folder as it was (the staging folder
 it leaves is removed by the next run, :mod:`granflow.outdir`).
