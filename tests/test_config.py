@@ -61,12 +61,13 @@ def _time_help():
 
 def test_config_file_values_are_used_and_the_command_line_wins(tmp_path, capsys):
     cfg = tmp_path / "case.toml"
-    cfg.write_text('theta_w = 20\nphi_w = 8.5\nsurcharge = 500.0\nstate = "discharge"\ninlet_velocity = 0.25\n'
+    # (no surcharge: the radial top of FAST refuses one, it would have no effect)
+    cfg.write_text('theta_w = 20\nphi_w = 8.5\ndensity = 1400.0\nstate = "discharge"\ninlet_velocity = 0.25\n'
                    f'out = "{(tmp_path / "from-file").as_posix()}"\n')
     summary = hopper_json(capsys, "--config", str(cfg), *FAST)
     inputs = summary["inputs"]
     assert inputs["theta_w"] == 20.0 and isinstance(inputs["theta_w"], float)  # a TOML integer is a number
-    assert inputs["phi_w"] == 8.5 and inputs["inlet_velocity"] == 0.25 and inputs["surcharge"] == 500.0
+    assert inputs["phi_w"] == 8.5 and inputs["inlet_velocity"] == 0.25 and inputs["density"] == 1400.0
     assert (tmp_path / "from-file" / "summary.json").is_file()  # output options come from the file too
     # a value given on the command line overrides the file, even when it equals the default
     summary = hopper_json(capsys, "--config", str(cfg), *FAST, "--theta-w", "23", "--out", str(tmp_path / "cli"))
@@ -112,8 +113,8 @@ def test_dumps_round_trips_every_kind_of_value():
         ("theta_w = 23\ntheta_w = 24\n", "is not valid TOML: Cannot overwrite a value"),
         ("theta_w = 95\n", "theta_w: must lie in (0, 90) degrees, got 95"),
         ("outlet_width = 2.5\n", "outlet_width: must be narrower than top_width (2 m), got 2.5 m"),
-        ("inlet_velocity = 0\n", "inlet_velocity: must lie in (0, inf) m/s, got 0"),
-        ("surcharge = -1\n", "surcharge: must lie in [0, inf) Pa, got -1"),
+        ("inlet_velocity = 0\n", "inlet_velocity: must lie in (0, 100] m/s, got 0"),
+        ("surcharge = -1\n", "surcharge: must lie in [0, 1e+08] Pa, got -1"),
         ("phi_w = nan\n", "phi_w: must be a finite number"),
     ],
 )

@@ -3,9 +3,17 @@
 The literals below were computed with main at 417ec45 (the compiled core, before any conical
 change was merged) by ``granflow.solve_hopper(resolution=12)`` and the two variants named in
 each test.  The branch's plane results must be the same: the axisymmetric extension only adds
-hoop coefficients, which are zero in plane strain (``CoulombLaw.kernel_parameters``).  The
-tolerance, 1e-12 relative, is round-off: it allows a different order of floating-point
-operations and nothing else.
+hoop coefficients, which are zero in plane strain (``CoulombLaw.kernel_parameters``).
+
+The tolerance, 1e-9 relative (``REL``), records behaviour, not the last bits.  The net's
+discretisation error at these resolutions is 1e-3 to 1e-5 (the line ends move by 1e-3 relative
+between seeds at resolution 12; the vertical balance is 2.6e-4), so any change of the algorithm,
+a unit process, a seed or a boundary condition moves these numbers by far more than 1e-9, while a
+different machine with the same package versions moves them by round-off only: sums reassociated
+(numba's and numpy's vectorised reductions depend on the CPU's SIMD width), fused multiply-adds,
+another BLAS or libm.  That round-off is amplified through hundreds of generations of the march:
+``outlet_force`` differed by 3.8e-12 relative on another machine, beyond the 1e-12 this file
+first used.
 
 The default flat-top case (free surface) was re-recorded once, deliberately, when the corner
 region of a free-surface top corner moved from the straight seed to the curved seed along the
@@ -25,7 +33,7 @@ import pytest
 import granflow
 from granflow import checks
 
-REL = 1e-12
+REL = 1e-9
 
 
 def _close(value, expected):
@@ -54,12 +62,13 @@ def test_default_flat_top_wedge_is_unchanged():
         [0.2355852365823753, 0.02212664609920163],
     ]
     got = np.array([d["end"] for d in s["discontinuities"]])
-    np.testing.assert_allclose(got, ends, rtol=REL, atol=1e-14)
+    np.testing.assert_allclose(got, ends, rtol=REL, atol=REL)
     _close(float(np.sum(result.field["p"])), 190252716.39932412)
     _close(float(np.sum(result.field["psi"])), 11146.410909492453)
     _close(float(np.sum(result.field["u"])), -12466.031108300122)
-    # the balance residual is a small difference of large forces: compare it absolutely
-    assert checks.vertical_balance(result, 1.0) == pytest.approx(0.0002570368127058559, abs=1e-13)
+    # the balance residual is a small difference of large forces, already divided by the load:
+    # compare it absolutely, at REL of the load
+    assert checks.vertical_balance(result, 1.0) == pytest.approx(0.0002570368127058559, abs=REL)
 
 
 def test_radial_top_wedge_is_unchanged():
@@ -81,4 +90,4 @@ def test_filling_wedge_is_unchanged():
     _close(s["wall_force_normal"], 19760.551732610755)
     _close(s["outlet_force"], 13474.251265084204)
     _close(float(np.sum(result.field["p"])), 256480581.3406518)
-    np.testing.assert_allclose(s["discontinuities"][0]["end"], [0.9069069250442469, 0.0], rtol=REL, atol=1e-14)
+    np.testing.assert_allclose(s["discontinuities"][0]["end"], [0.9069069250442469, 0.0], rtol=REL, atol=REL)

@@ -1,6 +1,7 @@
 """Errors and robustness: atomic results folders, fully rough walls, one-line failures, and a
 property-based test over the valid inputs."""
 
+import collections
 import json
 import math
 import os
@@ -14,9 +15,10 @@ from hypothesis import HealthCheck, Phase, event, given, settings
 from hypothesis import strategies as st
 
 import granflow
-from granflow import checks
+from granflow import checks, limits
 from granflow.cli import main
 from granflow.errors import CharacteristicCurveError, GranflowError, NoSolutionError, NumericalError
+from granflow.problem import DEFAULT_INLET_VELOCITY
 
 FAST = dict(top="radial", resolution=6)
 
@@ -139,18 +141,20 @@ def test_the_fully_rough_free_surface_corner_is_traced_in_its_corner_field():
     assert granflow.solve_hopper(state="filling", resolution=12).summary["discontinuities"]
 
 
-FULLY_ROUGH_FAILURES = {
-    "radial": (dict(phi_w=35.0, top="radial"), "the top arc is characteristic for phi_w above about 19 deg "
-               "at phi = 30 (a documented limit of the radial top): CharacteristicCurveError"),
-}
-
-
-@pytest.mark.parametrize("case", list(FULLY_ROUGH_FAILURES))
-def test_fully_rough_wall_solves(case, request):
-    inputs, reason = FULLY_ROUGH_FAILURES[case]
-    request.applymarker(pytest.mark.xfail(raises=NumericalError, strict=True, reason=reason))
-    result = granflow.solve_hopper(resolution=12, **inputs)
-    np.testing.assert_allclose(checks.wall_friction_ratio(result), math.tan(math.radians(30.0)), rtol=1e-9)
+def test_fully_rough_radial_top_stops_where_its_arc_is_characteristic():
+    """The one fully rough wedge that does not solve (it was a strict xfail named
+    ``test_fully_rough_wall_solves``): the radial top's arc carries Cauchy data only while no
+    characteristic runs along it, at phi = 30 for phi_w below about 19 deg (README, radial top),
+    so a fully rough wall stops there, as every wall above 19 deg does, with the documented
+    ``CharacteristicCurveError`` on the top arc next to the wall.  (The fully rough cone's
+    failures are asserted in tests/test_hopper_conical.py.)"""
+    with pytest.raises(CharacteristicCurveError, match=r"^the data curve is characteristic: the beta characteristic "
+                       r"does not leave it \(angle -[0-9.]+ deg\) \(top arc, region 1\)") as info:
+        granflow.solve_hopper(resolution=12, phi_w=35.0, top="radial")
+    x, y = info.value.point
+    assert y > 0.5 * math.tan(math.radians(23.0)) * x  # in the outer half of the arc, toward the wall
+    with pytest.raises(CharacteristicCurveError, match="top arc, region 1"):
+        granflow.solve_hopper(resolution=12, phi_w=25.0, top="radial")  # not rough, above 19 deg: the same
 
 
 FILLING = dict(theta_w=23.0, phi=30.0, surcharge=2000.0, state="filling")
@@ -515,25 +519,42 @@ VALID_INPUTS = st.fixed_dictionaries({
     "inlet_velocity": _fraction(0.01, 2.0),
     "resolution": st.integers(6, 10),
 })
+#: Inputs drawn where the README documents that runs solve (:func:`granflow.limits.documented_domain`
+#: decides; a few of these draws still fall outside it, e.g. a filling wall just below its fan).
+DOMAIN_INPUTS = st.fixed_dictionaries({
+    **VALID_INPUTS.wrapped_strategy.mapping,
+    "theta_w": _fraction(13.0, 26.0),
+    "phi": _fraction(20.0, 40.0),
+    "density": _fraction(500.0, 3000.0),
+    "surcharge": st.one_of(st.just(0.0), _fraction(2000.0, 10_000.0)),
+    "resolution": st.just(limits.DOMAIN_MIN_RESOLUTION),
+})
 
 
 def _inputs(draw):
-    """Valid inputs: the radial top is for the discharge state only, and a weightless
-    material needs a surcharge (anything else is a ParameterError by design)."""
+    """Valid inputs: the radial top is for the discharge state only, carries no surcharge and
+    needs weight; a weightless material needs a surcharge; the filling state takes the default
+    inlet velocity (anything else is a ParameterError by design)."""
     inputs = dict(draw)
     inputs["phi_w"] = inputs.pop("phi_w_over_phi") * inputs["phi"]
     inputs["outlet_width"] = inputs.pop("outlet_over_top") * inputs["top_width"]
     if inputs["top"] == "radial":
-        inputs["state"] = "discharge"
+        inputs.update(state="discharge", surcharge=0.0, density=inputs["density"] or 1500.0)
     if inputs["density"] == 0.0 and inputs["surcharge"] == 0.0:
         inputs["surcharge"] = 1000.0
+    if inputs["state"] == "filling":
+        inputs["inlet_velocity"] = DEFAULT_INLET_VELOCITY
     return inputs
 
 
 #: CPU seconds one example may take.  With the compiled core the slowest drawn example takes
 #: under 1 s; before it, 8 s (theta_w = 5, a weightless run under a surcharge: 46 regions,
-#: 31 000 nodes at resolution 6).
+#: 31 000 nodes at resolution 6).  A fully rough free surface at resolution 12 traces its corner
+#: region on a seed 8 times finer (1.5-5 s).
 CPU_SECONDS_PER_EXAMPLE = 20.0
+#: Share of the drawn examples that must lie inside the documented domain, so that the test
+#: asserts that runs solve and cannot pass with a solver that fails everywhere.
+MIN_INSIDE_SHARE = 0.3
 
 
 @pytest.fixture(scope="module")
@@ -544,35 +565,15 @@ def compiled():
     granflow.solve_hopper(surcharge=1000.0, resolution=12)
 
 
-# derandomize: the same examples on every machine; no shrinking (a shrink of slow examples takes
-# minutes, and the unshrunk failing example is reproducible as it is).  The time bound is on the
-# CPU time of the example, not hypothesis' wall-clock deadline: on a machine shared by several
-# test runs the wall time of the same example varied from 7 to 88 s.
-@settings(max_examples=25, deadline=None, derandomize=True, database=None, phases=[Phase.explicit, Phase.generate],
-          suppress_health_check=[HealthCheck.too_slow])
-@given(VALID_INPUTS)
-def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled, draw):
-    inputs = _inputs(draw)
-    start = time.process_time()
-    try:
-        result = granflow.solve_hopper(**inputs)
-    except GranflowError as exc:
-        assert time.process_time() - start < CPU_SECONDS_PER_EXAMPLE, inputs
-        event(f"documented error: {type(exc).__name__}")
-        # valid input is never rejected, except where no radial field exists
-        assert isinstance(exc, (NumericalError, NoSolutionError)), exc
-        assert str(exc) and "\n" not in str(exc)
-        return
-    assert time.process_time() - start < CPU_SECONDS_PER_EXAMPLE, inputs
-    event("solved")
-    # complete and finite
+def _check_solved(result, inputs):
+    """A complete, finite, checked result: traction continuous on every line, wall friction on
+    every loaded wall row."""
     for name, values in {**result.field, **result.wall}.items():
         if np.asarray(values).dtype.kind == "f":
             assert np.all(np.isfinite(values)), name
     json.dumps(result.summary, allow_nan=False)
     assert result.status == 0 and result.summary["nodes"] == result.field["x"].size > 0
     assert np.all(result.field["p"] >= 0.0) and np.all(result.wall["sigma_n"] >= 0.0)
-    # traction continuous on every line, wall friction on every loaded wall row
     lines = result.summary["discontinuities"]
     assert all(f"disc{k}_x" in result.field for k in range(1, len(lines) + 1))
     for k in range(1, len(lines) + 1):
@@ -581,6 +582,43 @@ def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled
     phi_w = min(inputs["phi_w"], inputs["phi"])
     np.testing.assert_allclose(checks.wall_friction_ratio(result), math.tan(math.radians(phi_w)), rtol=1e-9,
                                atol=1e-15)  # a smooth wall (phi_w = 0) carries round-off shear
+
+
+def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled):
+    """Inside the documented domain (:func:`granflow.limits.documented_domain`) a run must solve
+    and pass its checks; outside it, it solves or stops with a documented one-line error.  At
+    least ``MIN_INSIDE_SHARE`` of the examples are inside."""
+    inside = []
+
+    # derandomize: the same examples on every machine; no shrinking (a shrink of slow examples
+    # takes minutes, and the unshrunk failing example is reproducible as it is).  The time bound
+    # is on the CPU time of the example, not hypothesis' wall-clock deadline: on a machine shared
+    # by several test runs the wall time of the same example varied from 7 to 88 s.
+    @settings(max_examples=40, deadline=None, derandomize=True, database=None,
+              phases=[Phase.explicit, Phase.generate], suppress_health_check=[HealthCheck.too_slow])
+    @given(st.one_of(VALID_INPUTS, DOMAIN_INPUTS, DOMAIN_INPUTS))
+    def check(draw):
+        inputs = _inputs(draw)
+        limit = limits.documented_domain(inputs)
+        inside.append(limit)
+        start = time.process_time()
+        try:
+            result = granflow.solve_hopper(**inputs)
+        except GranflowError as exc:
+            assert time.process_time() - start < CPU_SECONDS_PER_EXAMPLE, inputs
+            assert limit is not None, f"inside the documented domain, and failed: {exc!r} for {inputs}"
+            event(f"outside ({limit}): {type(exc).__name__}")
+            # valid input is never rejected, except where no radial field exists
+            assert isinstance(exc, (NumericalError, NoSolutionError)), exc
+            assert str(exc) and "\n" not in str(exc)
+            return
+        assert time.process_time() - start < CPU_SECONDS_PER_EXAMPLE, inputs
+        event("solved inside" if limit is None else "solved outside")
+        _check_solved(result, inputs)
+
+    check()
+    share = inside.count(None) / len(inside)
+    assert share >= MIN_INSIDE_SHARE, collections.Counter(inside)
 
 
 def test_a_single_file_is_written_whole_or_not_at_all(tmp_path):

@@ -11,6 +11,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 
 from ._version import __version__
@@ -98,8 +99,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _attach_negative_values(parser, argv) -> list:
+    """``--phi-w -5,5`` as ``--phi-w=-5,5``: argparse takes a value that starts with ``-`` and is
+    not a plain negative number (a list, a range, ``-1e-9``) for an option and stops with
+    'expected one argument'; attached with ``=`` it is the option's value, and the range check
+    names the parameter."""
+    takes_value, parsers = set(), [parser]
+    while parsers:
+        for action in parsers.pop()._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                parsers.extend(action.choices.values())
+            elif action.option_strings and action.nargs is None:  # an option with one value
+                takes_value.update(action.option_strings)
+    out = []
+    for token in argv:
+        if out and out[-1] in takes_value and re.match(r"-[0-9.]", token):
+            out[-1] = f"{out[-1]}={token}"
+        else:
+            out.append(token)
+    return out
+
+
 def main(argv=None) -> int:
     parser = build_parser()
+    argv = _attach_negative_values(parser, sys.argv[1:] if argv is None else list(argv))
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
@@ -174,12 +197,14 @@ def _fully_rough_notice(inputs) -> str | None:
 
 def _cmd_hopper(args) -> int:
     from .config import PROBLEM_KEYS, resolve
+    from .limits import check_memory
     from .problem import HopperProblem
     from .sweep import solve_and_save
 
     values = resolve(args, HOPPER_OPTIONS + HOPPER_RUN_OPTIONS)
     problem = HopperProblem.from_inputs(**{k: values[k] for k in PROBLEM_KEYS})
     _check_out(values["out"])
+    check_memory(problem, write=True)
     notice = _fully_rough_notice(problem.inputs())
     if notice:
         _say(notice)
@@ -217,9 +242,12 @@ def _read_sweep_config(path, options) -> dict:
 
 
 def _cmd_sweep(args) -> int:
+    from pathlib import Path
+
     from .config import PROBLEM_KEYS, defaults, given, options_by_name
+    from .limits import check_case_count, check_sweep
     from .problem import HopperProblem
-    from .sweep import Case, build_cases, parse_values, run_sweep
+    from .sweep import Case, build_cases, finished_row, parse_values, run_sweep
 
     options = HOPPER_OPTIONS + SWEEP_RUN_OPTIONS
     values = defaults(options)
@@ -234,17 +262,23 @@ def _cmd_sweep(args) -> int:
         else:
             values[key] = value
     jobs = values["jobs"]
-    if jobs is not None and jobs < 1:
-        raise ParameterError("jobs", f"must be an integer >= 1, got {jobs}")
+    for key in ("jobs", "max_cases"):
+        if values[key] is not None and values[key] < 1:
+            raise ParameterError(key, f"must be an integer >= 1, got {values[key]}")
+    check_case_count(math.prod(len(v) for v in swept.values()), values["max_cases"])
     base = {k: values[k] for k in PROBLEM_KEYS}
-    cases = []
+    cases, problems = [], []
     for case in build_cases(base, swept):
         try:
             problem = HopperProblem.from_inputs(**case.inputs)
         except ParameterError as exc:
-            raise ParameterError(exc.name, f"{exc} (case {case.name})") from None
+            raise ParameterError(exc.name, f"{exc.detail} (case {case.name})") from None
         cases.append(Case(swept=case.swept, inputs=problem.inputs()))
+        problems.append(problem)
     _check_out(values["out"])
+    workers = None if values["scheduler"] else (jobs or os.cpu_count() or 1)
+    todo = [p for p, c in zip(problems, cases) if finished_row(c, Path(values["out"]) / c.name) is None]
+    check_sweep(todo, values["out"], figures=not values["no_figures"], workers=workers)
     rough = [case for case in cases if _fully_rough_notice(case.inputs)]
     if rough:
         _say(f"granflow: notice: {len(rough)} case(s) with phi_w >= phi: the wall is fully rough (phi_w is "
@@ -263,10 +297,16 @@ def _cmd_sweep(args) -> int:
 
 def _cmd_radial(args) -> int:
     from .exact import radial_field
+    from .limits import check_output_file
     from .problem import Material, WedgeHopper
 
     Material(phi=args.phi)
     WedgeHopper(theta_w=args.theta_w, phi_w=args.phi_w, kind=args.geometry)
+    if args.profile:
+        check_output_file(args.profile, "profile")
+    notice = _fully_rough_notice({"phi": args.phi, "phi_w": args.phi_w})
+    if notice:
+        _say(notice)
     from .errors import NoSolutionError
 
     try:
@@ -314,9 +354,11 @@ def _write_profile(path, field):
 
 
 def _cmd_massflow(args) -> int:
+    from .limits import check_output_file
     from .massflow import critical_half_angle, near_singular, write_chart
 
     if args.chart:
+        check_output_file(args.out, "out")
         print("computing the boundary curves (a few minutes) ...", file=sys.stderr)
         path = write_chart(args.out)
         print(f"mass-flow chart written to {path}")

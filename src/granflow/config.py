@@ -73,18 +73,18 @@ HOPPER_OPTIONS = (
     Option("phi", float, 30.0, "angle of internal friction", "deg", "(0, 90)"),
     Option("phi_w", float, 11.5, "wall friction angle", "deg", "[0, 90)",
            note="; >= phi: a fully rough wall (phi_w is replaced by phi)"),
-    Option("top_width", float, 2.0, "full width at the top", "m", "> 0"),
+    Option("top_width", float, 2.0, "full width at the top", "m", "(0, 1000]"),
     Option("outlet_width", float, 0.2, "full width of the outlet", "m", "(0, top_width)"),
     Option("geometry", str, "wedge", "hopper shape: wedge = plane strain; conical = axisymmetric cone (Haar-von "
            "Karman hoop stress; --top-width and --outlet-width are diameters)", choices=("wedge", "conical")),
-    Option("density", float, 1500.0, "bulk density", "kg/m3", ">= 0"),
-    Option("g", float, 9.81, "gravitational acceleration", "m/s2", ">= 0"),
-    Option("surcharge", float, 0.0, "vertical pressure on the flat top", "Pa", ">= 0",
-           note=" (0: a free surface; a weightless run needs > 0)"),
+    Option("density", float, 1500.0, "bulk density", "kg/m3", "[0, 30000]"),
+    Option("g", float, 9.81, "gravitational acceleration", "m/s2", "[0, 10000]"),
+    Option("surcharge", float, 0.0, "vertical pressure on the flat top", "Pa", "[0, 1e8]",
+           note=" (0: a free surface; a weightless run needs > 0; 0 with --top radial)"),
     Option("state", str, "discharge", "stress state: discharge (passive) or filling (active)",
            choices=("discharge", "filling", "passive", "active")),
-    Option("inlet_velocity", float, 0.1, "speed of descent of the material at the top", "m/s", "> 0",
-           note=" (discharge)"),
+    Option("inlet_velocity", float, 0.1, "speed of descent of the material at the top", "m/s", "(0, 100]",
+           note=" (discharge; filling takes the default only)"),
     Option("resolution", int, 24, "intervals along the initial data line", "", "[4, 4096]",
            note="; node spacing ~ 1/N"),
 )
@@ -110,6 +110,8 @@ SWEEP_RUN_OPTIONS = (
            "to run the cases on, instead of local processes; --out must be on a file system the workers share"),
     Option("no_figures", bool, False, "do not draw the figures of each case (the sweep overlay is still drawn)"),
     Option("no_overlay", bool, False, "do not draw sweep_wall_pressure.png"),
+    Option("max_cases", int, 10_000, "refuse a sweep of more cases than this (a typo in a range "
+           "multiplies the cases; the disk they need is estimated and checked before the start)", "", ">= 1"),
 )
 
 

@@ -29,6 +29,8 @@ class ParameterError(GranflowError, ValueError):
 
     def __init__(self, name: str, message: str):
         self.name = name
+        #: the message without the parameter's name in front
+        self.detail = message
         super().__init__(f"{name}: {message}")
 
 
@@ -86,4 +88,5 @@ class ConfigError(ParameterError):
 
     def __init__(self, message: str, name: str = "config"):
         self.name = name
+        self.detail = message
         GranflowError.__init__(self, message)

@@ -817,9 +817,14 @@ def _validate_radial(theta_w, phi, phi_w, geometry):
 
 
 def _no_solution(theta_w, phi, phi_w, geometry, psi_w):
-    extra = " (above the critical cone half-angle?)" if geometry == "conical" else ""
+    # A cone loses its radial field above a critical half-angle (granflow massflow): theta_w is
+    # the parameter to change.  A wedge's field exists up to nearly 90 degrees of half-angle once
+    # phi is large enough for the wall (at theta_w = 23: phi >= 12-20 deg by the wall friction;
+    # --phi 1e-9 was reported as a theta_w error): there it is phi.
+    conical = geometry == "conical"
+    extra = " (above the critical cone half-angle?)" if conical else " (phi too small, or the wall too rough, for this half-angle?)"
     return NoSolutionError(
-        "theta_w",
+        "theta_w" if conical else "phi",
         f"no radial stress field for theta_w = {math.degrees(theta_w):.6g} deg, "
         f"phi = {math.degrees(phi):.6g} deg, phi_w = {math.degrees(phi_w):.6g} deg ({geometry}): "
         f"psi(theta_w) reaches the wall value {math.degrees(psi_w):.6g} deg for no s(0) > 0{extra}",

@@ -25,6 +25,7 @@ from .velocity import SlipBoundary
 from .net import CauchyData, CharacteristicBoundary, DiscontinuityBoundary, LineBoundary, Row, march
 from .physics import (CoulombLaw, axis_psi, corner_transition, downstream_direction, nearest_uniform_jump,
                       normalise_state, ray_line_parameter, type_margin, vertex_jump, wall_psi, wall_tractions)
+from .limits import check_memory
 from .problem import HopperProblem
 from .results import HopperResult
 
@@ -68,7 +69,8 @@ def solve_hopper(problem: HopperProblem | None = None, **inputs) -> HopperResult
     Raises
     ------
     ParameterError
-        Invalid input, or no solution of the requested kind exists (e.g. no radial field).
+        Invalid input, no solution of the requested kind exists (e.g. no radial field), or the
+        net would not fit in the memory available (``resolution``, :func:`granflow.limits.check_memory`).
     NumericalError
         A region could not be built (characteristic data, folding net, no convergence), or, in
         a flat-top cone, the first line cannot be continued toward the axis (README, Conical
@@ -78,6 +80,7 @@ def solve_hopper(problem: HopperProblem | None = None, **inputs) -> HopperResult
         problem = HopperProblem.from_inputs(**inputs)
     elif inputs:
         raise TypeError("give either a problem or keyword inputs, not both")
+    check_memory(problem)  # a net that cannot fit in memory fails here, not after filling it
     start = time.perf_counter()
     if problem.top == "radial":
         solution = _solve_radial_top(problem)

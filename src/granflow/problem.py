@@ -19,6 +19,19 @@ DEFAULT_RESOLUTION = 24
 MIN_RESOLUTION = 4
 MAX_RESOLUTION = 4096
 TOPS = ("flat", "radial")
+#: Upper bounds of the dimensional inputs: far beyond any silo, and below magnitudes whose
+#: products overflow (``--surcharge 1e308`` gave NaN in the first node).  Surcharge: 100 MPa
+#: crushes every bulk solid; density: above the densest element (osmium, 22 590 kg/m^3); g:
+#: 1000 g, beyond the largest geotechnical centrifuges (a few hundred g); inlet velocity: the
+#: model is quasi-static (discharge speeds are mm/s to m/s); widths: 1 km.
+MAX_SURCHARGE = 1e8
+MAX_DENSITY = 30_000.0
+MAX_G = 10_000.0
+MAX_INLET_VELOCITY = 100.0
+MAX_WIDTH = 1000.0
+#: The inlet velocity of the filling state, which computes no velocity: the only value accepted
+#: there, so that ``summary.json`` never records a velocity that had no effect.
+DEFAULT_INLET_VELOCITY = 0.1
 #: Hopper geometries: a plane (wedge) hopper or an axisymmetric (conical) one.
 GEOMETRIES = ("wedge", "conical")
 
@@ -43,9 +56,9 @@ class Material:
     phi : float
         Angle of internal friction, degrees, in (0, 90).
     density : float
-        Bulk density, kg/m^3, >= 0 (1500 is typical of sand, cement or dense grain).
+        Bulk density, kg/m^3, in [0, 30000] (1500 is typical of sand, cement or dense grain).
     g : float
-        Gravitational acceleration, m/s^2, >= 0.
+        Gravitational acceleration, m/s^2, in [0, 10000].
     """
 
     phi: float = 30.0
@@ -54,8 +67,8 @@ class Material:
 
     def __post_init__(self):
         _check_range("phi", self.phi, 0.0, 90.0)
-        _check_range("density", self.density, 0.0, math.inf, unit="kg/m^3", low_open=False)
-        _check_range("g", self.g, 0.0, math.inf, unit="m/s^2", low_open=False)
+        _check_range("density", self.density, 0.0, MAX_DENSITY, unit="kg/m^3", low_open=False, high_open=False)
+        _check_range("g", self.g, 0.0, MAX_G, unit="m/s^2", low_open=False, high_open=False)
 
     @property
     def phi_rad(self) -> float:
@@ -81,7 +94,7 @@ class WedgeHopper:
     phi_w : float
         Wall friction angle, degrees, >= 0 and < 90 (``phi_w >= phi`` is a fully rough wall).
     top_width, outlet_width : float
-        Full widths at the top and at the outlet, m; ``0 < outlet_width < top_width``.  For a
+        Full widths at the top and at the outlet, m; ``0 < outlet_width < top_width <= 1000``.  For a
         cone, the diameters.
     kind : str
         ``"wedge"`` (plane strain, default) or ``"conical"`` (axisymmetric about ``x``, Haar-von
@@ -99,8 +112,8 @@ class WedgeHopper:
             raise ParameterError("geometry", f"must be one of {', '.join(GEOMETRIES)}, got {self.kind!r}")
         _check_range("theta_w", self.theta_w, 0.0, 90.0)
         _check_range("phi_w", self.phi_w, 0.0, 90.0, low_open=False)
-        _check_range("top_width", self.top_width, 0.0, math.inf, unit="m")
-        _check_range("outlet_width", self.outlet_width, 0.0, math.inf, unit="m")
+        _check_range("top_width", self.top_width, 0.0, MAX_WIDTH, unit="m", high_open=False)
+        _check_range("outlet_width", self.outlet_width, 0.0, MAX_WIDTH, unit="m", high_open=False)
         if not self.outlet_width < self.top_width:
             raise ParameterError(
                 "outlet_width",
@@ -151,13 +164,14 @@ class HopperProblem:
     state : str
         ``discharge`` (passive) or ``filling`` (active).
     surcharge : float
-        Vertical pressure on a flat top surface, Pa, >= 0.
+        Vertical pressure on a flat top surface, Pa, in [0, 1e8]; 0 with the radial top.
     resolution : int
         Number of intervals along the initial data line; node spacing is proportional to
         ``1/resolution`` (default ``DEFAULT_RESOLUTION``).
     inlet_velocity : float
-        Speed of descent of the material at the top, m/s, > 0 (discharge; the velocity field is
-        linear in it).
+        Speed of descent of the material at the top, m/s, in (0, 100] (discharge; the velocity
+        field is linear in it).  The filling state computes no velocity and takes only the
+        default, ``DEFAULT_INLET_VELOCITY``.
     """
 
     material: Material = field(default_factory=Material)
@@ -166,20 +180,40 @@ class HopperProblem:
     state: str = "discharge"
     surcharge: float = 0.0
     resolution: int = DEFAULT_RESOLUTION
-    inlet_velocity: float = 0.1
+    inlet_velocity: float = DEFAULT_INLET_VELOCITY
 
     def __post_init__(self):
         if self.top not in TOPS:
             raise ParameterError("top", f"must be one of {', '.join(TOPS)}, got {self.top!r}")
         normalise_state(self.state)
-        _check_range("surcharge", self.surcharge, 0.0, math.inf, unit="Pa", low_open=False)
-        _check_range("inlet_velocity", self.inlet_velocity, 0.0, math.inf, unit="m/s")
+        _check_range("surcharge", self.surcharge, 0.0, MAX_SURCHARGE, unit="Pa", low_open=False, high_open=False)
+        _check_range("inlet_velocity", self.inlet_velocity, 0.0, MAX_INLET_VELOCITY, unit="m/s", high_open=False)
         if (not isinstance(self.resolution, int) or isinstance(self.resolution, bool)
                 or not MIN_RESOLUTION <= self.resolution <= MAX_RESOLUTION):
             raise ParameterError(
                 "resolution",
                 f"must be an integer in [{MIN_RESOLUTION}, {MAX_RESOLUTION}], got {self.resolution!r}",
             )
+        self._check_inputs_take_effect()
+
+    def _check_inputs_take_effect(self):
+        """Refuse inputs the chosen problem would ignore (``summary.json`` records every input,
+        so an ignored one would be a false record)."""
+        if self.top == "radial":
+            if not self.passive:
+                raise ParameterError("state", "the radial top exists for the discharge state only (no active "
+                                     "radial field exists in a converging hopper); use --top flat for filling")
+            if self.surcharge != 0.0:
+                raise ParameterError("surcharge", f"must be 0 with --top radial (the radial top carries the radial "
+                                     f"field, not a surcharge), got {self.surcharge:g} Pa; use --top flat for a "
+                                     "surcharge")
+            if self.material.unit_weight == 0.0:
+                raise ParameterError("density", "the radial top's field p = rho g r s(theta) vanishes without weight: "
+                                     "density and g must be > 0 with --top radial")
+        if not self.passive and self.inlet_velocity != DEFAULT_INLET_VELOCITY:
+            raise ParameterError("inlet_velocity", f"the filling state is at rest (no velocity is computed): leave "
+                                 f"inlet_velocity at its default {DEFAULT_INLET_VELOCITY:g} m/s, got "
+                                 f"{self.inlet_velocity:g} m/s")
 
     @property
     def passive(self) -> bool:
