@@ -11,7 +11,7 @@ import pytest
 import granflow
 from granflow import checks, exact, physics
 from granflow.cli import main
-from granflow.errors import NumericalError, ParameterError
+from granflow.errors import CrossingCharacteristicsError, NumericalError, ParameterError
 from granflow.verify import radial_hopper_errors
 
 # A cone whose first line reaches the outlet before it nears the axis (top diameter 2 m,
@@ -316,7 +316,8 @@ def test_a_cone_failing_far_from_the_axis_keeps_its_own_error():
     """Only a line that nears the axis gets the axis explanation: the fully rough free-surface cone
     (marched, its corner field is not exact in a cone) folds next to the top corner, 0.016 m from
     it and nearly the top radius from the axis, and says so."""
-    with pytest.raises(NumericalError) as info:
+    with pytest.raises(CrossingCharacteristicsError, match=r"^beta characteristics cross \(the net folds\) "
+                       r"\(region 2, generation \d+\)") as info:
         granflow.solve_hopper(geometry="conical", phi_w=35.0, resolution=12)
     assert "axis" not in str(info.value) and "region 2" in str(info.value)
     assert info.value.point[1] > 0.9

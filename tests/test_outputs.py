@@ -76,7 +76,12 @@ def test_field_vtu_reads_back_with_every_node_field(which, request, tmp_path):
     np.testing.assert_allclose(data["sigma_xx"] + data["sigma_yy"], 2.0 * data["p"], rtol=1e-12)
     np.testing.assert_allclose(np.hypot(0.5 * (data["sigma_xx"] - data["sigma_yy"]), data["sigma_xy"]),
                                sin_phi * data["p"], rtol=1e-12)
-    assert np.all(data["sigma_yy"][nodes] > 0.0) or result.inputs["surcharge"] == 0.0
+    # both normal stresses are at least p (1 - sin phi): positive (compression) wherever p > 0,
+    # which is everywhere but the free surface's corner (this assert once passed whenever the
+    # surcharge was 0, that is for the discharge run, without looking)
+    loaded = nodes & (data["p"] > 0.0)
+    assert np.count_nonzero(loaded) > 0.99 * np.count_nonzero(nodes)
+    assert np.all(data["sigma_yy"][loaded] > 0.0) and np.all(data["sigma_xx"][loaded] > 0.0)
     if which == "discharge":
         np.testing.assert_array_equal(data["velocity"][nodes, :2], np.column_stack([f["v"], f["u"]]))
     # the extra points are the lines' plus-side nodes, in the region above each line
