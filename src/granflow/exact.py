@@ -817,12 +817,13 @@ def _validate_radial(theta_w, phi, phi_w, geometry):
 
 
 def _no_solution(theta_w, phi, phi_w, geometry, psi_w):
-    # A cone loses its radial field above a critical half-angle (granflow massflow): theta_w is
-    # the parameter to change.  A wedge's field exists up to nearly 90 degrees of half-angle once
-    # phi is large enough for the wall (at theta_w = 23: phi >= 12-20 deg by the wall friction;
-    # --phi 1e-9 was reported as a theta_w error): there it is phi.
+    # The parameter to change: a cone loses its radial field above a critical half-angle
+    # (granflow massflow), theta_w; a wedge's field exists up to nearly 90 degrees of half-angle
+    # once phi is large enough for the wall (at theta_w = 23: from phi = 12 to 20 deg, by the
+    # wall friction), phi.
     conical = geometry == "conical"
-    extra = " (above the critical cone half-angle?)" if conical else " (phi too small, or the wall too rough, for this half-angle?)"
+    extra = (" (above the critical cone half-angle?)" if conical
+             else " (phi too small, or the wall too rough, for this half-angle?)")
     return NoSolutionError(
         "theta_w" if conical else "phi",
         f"no radial stress field for theta_w = {math.degrees(theta_w):.6g} deg, "

@@ -187,9 +187,9 @@ def _memory_error(problem, write, workers, per_n2, need, available) -> Parameter
 def check_case_count(count: int, max_cases: int) -> None:
     """Refuse a sweep of more than ``max_cases`` cases (``--max-cases``)."""
     if count > max_cases:
-        raise ParameterError("max_cases", f"the sweep has {count} cases, more than --max-cases {max_cases}"
-                             f"{'' if max_cases == DEFAULT_MAX_CASES else f' (default {DEFAULT_MAX_CASES})'}; give fewer values, or --max-cases {count} "
-                             "to run them all")
+        default = "" if max_cases == DEFAULT_MAX_CASES else f" (default {DEFAULT_MAX_CASES})"
+        raise ParameterError("max_cases", f"the sweep has {count} cases, more than --max-cases {max_cases}{default}; "
+                             f"give fewer values, or --max-cases {count} to run them all")
 
 
 def sweep_nodes_per_n2(problems) -> tuple[float, bool]:
