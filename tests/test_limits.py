@@ -67,26 +67,35 @@ def test_the_largest_resolution_named_is_the_largest_that_passes(monkeypatch):
 
 def test_the_memory_model_is_from_above(tmp_path):
     """The estimate of a run that solves and writes its folder is at least its measured peak
-    (``ru_maxrss`` less the memory before the solve; measured 744 bytes/node at resolution 48
-    with the fixed part, against the model's 300 MiB + 700 bytes/node)."""
+    (the resident set's high-water mark less the resident set before the solve; measured 744
+    bytes/node at resolution 48 with the fixed part, against the model's 300 MiB + 700
+    bytes/node).  The high-water mark is reset first (Linux ``/proc/self/clear_refs``): a
+    compilation of the kernels in the warm-up would otherwise hide the run's peak under its own."""
+    if not os.path.exists("/proc/self/clear_refs"):
+        pytest.skip("resetting the peak resident set needs Linux's /proc/self/clear_refs")
     code = (
-        "import json, resource, sys\n"
+        "import json, sys\n"
         "import granflow\n"
         "from granflow import limits\n"
         "from granflow.problem import HopperProblem\n"
+        "def status(key):\n"
+        "    with open('/proc/self/status') as fh:\n"
+        "        return next(int(line.split()[1]) * 1024 for line in fh if line.startswith(key))\n"
         "granflow.solve_hopper(resolution=6)\n"  # imports and kernels loaded, as before a run
-        "before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024\n"
+        "with open('/proc/self/clear_refs', 'w') as fh:\n"
+        "    fh.write('5')\n"  # reset the high-water mark VmHWM to the current resident set
+        "before = status('VmRSS:')\n"
         "problem = HopperProblem(resolution=48)\n"
         "result = granflow.solve_hopper(problem)\n"
         "result.save(sys.argv[1], figures=True)\n"
-        "peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024\n"
+        "peak = status('VmHWM:')\n"
         "model = limits.memory_needed(problem, True, limits.nodes_per_n2(problem))\n"
         "print(json.dumps({'grown': peak - before, 'model': model, 'nodes': result.summary['nodes']}))\n"
     )
     out = subprocess.run([sys.executable, "-c", code, str(tmp_path / "x")], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     got = json.loads(out.stdout)
-    assert got["nodes"] > 400_000 and 0 < got["grown"] <= got["model"], got
+    assert got["nodes"] > 400_000 and 100e6 < got["grown"] <= got["model"], got
 
 
 def test_available_memory_is_read():
