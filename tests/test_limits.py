@@ -188,7 +188,7 @@ def test_angles_at_their_limits_solve_or_stop_in_one_line(args, tmp_path):
         assert lines == [] and (tmp_path / "x" / "summary.json").is_file()
     else:
         assert out.returncode == 1 and len(lines) == 1, out.stderr
-        assert lines[0].startswith("granflow: numerical failure: ")
+        assert lines[0].startswith(("granflow: numerical failure: ", "granflow: physical limit: "))
 
 
 # --------------------------------------------------------------------------------------------

@@ -217,6 +217,11 @@ def test_a_numerical_failure_explains_itself_and_a_physical_limit_names_itself()
     assert text.startswith("the stress characteristics fold") and "0.5 m above the apex, 0.125 m from the axis" in text
     assert "solver failure" in text and "generation" not in text  # the detail stays in str(exc)
     assert "region 7, generation 3" in str(plain)
+    plain.outside_domain = ""  # the command line decided: inside the documented domain
+    assert plain.explain().endswith("inside the solvable domain, so this is a solver failure: please report it "
+                                    "with the command line")
+    plain.outside_domain = "phi outside [20, 45] deg"
+    assert plain.explain().endswith("outside the solvable domain the README states: phi outside [20, 45] deg")
     for key, (what, change) in PHYSICAL_LIMITS.items():
         limited = NumericalError("detail", limit=key)
         assert limited.explain() == f"{what}. {change}"

@@ -204,7 +204,14 @@ def _cmd_hopper(args) -> int:
     notice = _fully_rough_notice(problem.inputs())
     if notice:
         _say(notice)
-    result = solve_and_save(problem, values["out"], figures=not values["no_figures"])
+    try:
+        result = solve_and_save(problem, values["out"], figures=not values["no_figures"])
+    except NumericalError as exc:
+        if exc.limit is None:  # say whether the README states that these inputs solve
+            from .limits import documented_domain
+
+            exc.outside_domain = documented_domain(problem.inputs()) or ""
+        raise
     if values["json"]:
         print(json.dumps(result.summary, indent=2))
     else:

@@ -70,6 +70,10 @@ class NumericalError(GranflowError, RuntimeError):
             text += f" at x={self.point[0]:.6g} m, y={self.point[1]:.6g} m"
         super().__init__(text)
 
+    #: Set by the command line from :func:`granflow.limits.documented_domain`: ``""`` inside the
+    #: solvable domain, else why the inputs lie outside it; ``None`` when not decided.
+    outside_domain: str | None = None
+
     def at_limit(self, limit: str) -> "NumericalError":
         """This error, marked as the physical limit ``limit`` (a key of :data:`PHYSICAL_LIMITS`)."""
         if limit not in PHYSICAL_LIMITS:
@@ -86,9 +90,14 @@ class NumericalError(GranflowError, RuntimeError):
         if self.limit is not None:
             what, change = PHYSICAL_LIMITS[self.limit]
             return f"{what}{place}. {change}"
-        return (f"{self.plain}{place}. The inputs lie inside the solvable domain, so this is a solver "
-                "failure: please report it with the command line; a finer or coarser --resolution may "
-                "get past it meanwhile")
+        outside = getattr(self, "outside_domain", None)
+        if outside is None:  # not decided (the Python API): say what each answer means
+            return (f"{self.plain}{place}. Inside the solvable domain (README) this is a solver failure: "
+                    "please report it with the command line")
+        if outside:
+            return f"{self.plain}{place}. These inputs lie outside the solvable domain the README states: {outside}"
+        return (f"{self.plain}{place}. These inputs lie inside the solvable domain, so this is a solver "
+                "failure: please report it with the command line")
 
 
 #: The physical limits a valid case can reach: key -> (what happens, what the user can change).
