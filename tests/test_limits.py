@@ -247,3 +247,12 @@ def test_radial_without_a_wedge_field_names_phi(capsys):
     # a cone's field ends at the critical half-angle: there it is theta_w
     assert main(["radial", "--geometry", "conical", "--theta-w", "50"]) == 2
     assert "granflow massflow" in one_error_line(capsys, "theta_w")
+
+
+def test_a_sweep_whose_parallel_cases_cannot_fit_in_memory_is_refused(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(limits, "available_memory", lambda: 10**9)
+    args = ["sweep", "--top", "radial", "--resolution", "6,200", "--no-figures", "--out", str(tmp_path / "s")]
+    assert main([*args, "--jobs", "2"]) == 2
+    line = one_error_line(capsys, "resolution")
+    assert "200 needs about" in line and "2 runs in parallel" in line and "(or lower --jobs)" in line
+    assert not (tmp_path / "s").exists()

@@ -95,8 +95,11 @@ def _cgroup_room() -> list:
 
 
 def _gb(nbytes) -> str:
-    """A size for a message: ``7.6 GB``, ``31 MB``, ``0.5 MB``."""
-    return f"{nbytes / 1e9:.3g} GB" if nbytes >= 1e9 else f"{nbytes / 1e6:.2g} MB"
+    """A size for a message: ``2.6 TB``, ``7.6 GB``, ``31 MB``, ``0.5 MB``."""
+    for unit, size in (("TB", 1e12), ("GB", 1e9)):
+        if nbytes >= size:
+            return f"{nbytes / size:.3g} {unit}"
+    return f"{nbytes / 1e6:.2g} MB"
 
 
 _NODES_PER_N2 = {}
