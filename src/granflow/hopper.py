@@ -321,6 +321,8 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
                                      hopper.inside(corner, "wall"), law.phi, data.orientation)
     if kind == "fan":
         return _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n)
+    if kind == "determinate" and _friction_admits(law, hopper, p_top or 1.0, psi_top):
+        return _top_state_to_wall(law, hopper, data, boundaries, psi_top, n)
     left, right = (None, boundaries["axis"]) if data.reversed else (boundaries["axis"], None)
     net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
                 stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
@@ -452,6 +454,52 @@ def _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n):
             "regions": [{"net": net, "left": names[0], "right": names[1], "orientation": data.orientation,
                          "top_corner_fan": {"rays": count, "psi_from": psi0, "psi_to": psi_w}}],
             "lines": [], "wall_psi": psi_w, "wall_vertex_states": []}
+
+
+def _friction_admits(law, hopper, p, psi):
+    """True if the state ``(p, psi)`` meets the wall's Coulomb friction as an inequality.
+
+    The wall's friction on the material must act up the wall and be at most
+    ``sigma_n tan(phi_w)`` (``phi_w`` replaced by ``phi`` on a fully rough wall), to round-off.
+    """
+    geo = hopper.geo
+    sigma_n, tau = wall_tractions(p, psi, geo.wall_outward_normal, law.phi)
+    mu = math.tan(min(geo.phi_w_rad, law.phi))
+    return bool(sigma_n > 0.0 and -1e-12 * sigma_n <= tau <= (mu + 1e-12) * sigma_n)
+
+
+def _top_state_to_wall(law, hopper, data, boundaries, psi_top, n):
+    """The top region when the wall lies in its domain of determinacy: one region, no line.
+
+    When no characteristic of the top state enters the material at the top corner
+    (``corner_transition`` gives ``"determinate"``: in the filling state for
+    ``theta_w > pi/4 - phi/2``, where the top state's alpha line from the corner,
+    ``pi/4 - phi/2`` from the vertical, runs outside the wall), both families arrive at the wall
+    from the top surface: the top data and the axis determine the whole wedge, and the wall's
+    condition cannot be imposed.  The field is then the top region's own (the Rankine state),
+    which is statically admissible where it meets the wall's friction as an inequality
+    (:func:`_friction_admits`): always on a fully rough wall; on a wall with ``phi_w < phi``
+    when ``phi_w`` is at least the friction angle the top state mobilises on the wall (below it
+    the line from the corner exists, turning onto the wall as ``phi_w`` rises to that angle).
+    The region is marched from the top data with the axis and no corner-side boundary (it
+    ends on the corner's characteristic, outside the wall, and is cut at the wall on output);
+    the wall's values are read off the net at points spaced as the top data.
+    """
+    left, right = (None, boundaries["axis"]) if data.reversed else (boundaries["axis"], None)
+    net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
+                stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
+    geo = hopper.geo
+    corner = (geo.x_top, 0.5 * geo.top_width)
+    length = (geo.x_top - hopper.x_out) / math.cos(geo.theta_w_rad)
+    s = np.linspace(0.0, length, max(2, math.ceil(length * n / corner[1])) + 1)
+    wx, wy = corner[0] + s * hopper.wall_down[0], corner[1] + s * hopper.wall_down[1]
+    wp, wpsi = TriangulatedField(net, name="region 1").many(wx, wy)
+    names = ("wall", "axis") if data.reversed else ("axis", "wall")
+    return {"law": law,
+            "regions": [{"net": net, "left": names[0] if left else "none", "right": names[1] if right else "none",
+                         "orientation": data.orientation, "top_state_to_wall": True}],
+            "lines": [], "wall_psi": psi_top, "wall_vertex_states": [],
+            "wall_points": {"x": wx, "y": wy, "p": wp, "psi": wpsi, "region": np.ones(wx.size, dtype=np.int64)}}
 
 
 def _grazing_angle(law, hopper, psi_w):
@@ -789,6 +837,8 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             if with_velocity:
                 extra["u"].append(info["u_plus"][-1])
                 extra["v"].append(info["v_plus"][-1])
+    if "wall_points" in solution:  # wall values read off a net that covers the wall
+        wall_parts.append(solution["wall_points"])
     if extra["x"]:
         wall_parts.append({k: np.asarray(v, dtype=float if k != "region" else np.int64) for k, v in extra.items()})
     wall_nodes = {k: np.concatenate([w[k] for w in wall_parts]) for k in node_keys}

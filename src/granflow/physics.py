@@ -421,11 +421,19 @@ def corner_transition(psi_plus, psi_boundary, boundary_dir, inside, phi, orienta
     family F the ray direction turns with ``psi`` (``d(chi) = d(psi)``), so the fan can fill the
     wedge between the upstream region and the boundary only if ``psi`` must change in the sense
     that turns the ray toward ``boundary_dir``, and by less than the angle to it.  Otherwise the
-    two states overlap and a stress discontinuity leaves the vertex.
+    two states overlap and a stress discontinuity leaves the vertex.  When no characteristic
+    of the upstream state enters the material (both lie outside the material wedge at the
+    vertex), the boundary next to the vertex lies in the upstream region's domain of
+    determinacy: both families arrive at it, so its condition cannot be imposed there, and
+    the upstream state holds at it if it meets the boundary's condition as an inequality
+    (Coulomb wall friction not fully mobilised); otherwise a discontinuity must leave the
+    vertex.  The caller decides which (it knows the inequality).
 
     Returns
     -------
-    (kind, family) : ("fan", "alpha"|"beta") or ("discontinuity", family of the entering ray)
+    (kind, family) : ("fan", "alpha"|"beta"), ("discontinuity", family of the entering ray),
+        ("none", family) when the upstream state already has the boundary's ``psi``, or
+        ("determinate", None) when no characteristic of the upstream state enters the material
     """
     change = psi_boundary - psi_plus
     entering = []
@@ -434,7 +442,7 @@ def corner_transition(psi_plus, psi_boundary, boundary_dir, inside, phi, orienta
         if inside(d):
             entering.append((family, d))
     if not entering:
-        return "discontinuity", None
+        return "determinate", None
     for family, d in entering:
         to_boundary = _signed_angle(d, boundary_dir)
         if abs(change) < 1e-15:

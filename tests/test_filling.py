@@ -1,0 +1,96 @@
+"""The filling (active) state: the structures its top corner demands, and their limits."""
+
+import math
+
+import numpy as np
+import pytest
+
+import granflow
+from granflow import checks
+from granflow.physics import corner_transition
+
+
+def _wall_at(result, x):
+    wall = result.wall
+    order = np.argsort(wall["x"])
+    return np.interp(x, wall["x"][order], wall["sigma_n"][order])
+
+
+def _rankine_wall_stress(result, x):
+    """``sigma_n`` of the active Rankine state on the wall: ``p (1 - sin phi cos 2 theta_w)``."""
+    inp = result.inputs
+    s_phi = math.sin(math.radians(inp["phi"]))
+    p = (inp["surcharge"] + inp["density"] * inp["g"] * (result.summary["x_top"] - x)) / (1.0 + s_phi)
+    return p * (1.0 - s_phi * math.cos(2.0 * math.radians(inp["theta_w"])))
+
+
+def _rankine_wall_friction(theta_w, phi):
+    """``tau/sigma_n`` the active Rankine state mobilises on a wall ``theta_w`` from the vertical."""
+    s_phi = math.sin(math.radians(phi))
+    return s_phi * math.sin(2.0 * math.radians(theta_w)) / (1.0 - s_phi * math.cos(2.0 * math.radians(theta_w)))
+
+
+@pytest.mark.parametrize("surcharge", [0.0, 1000.0])
+def test_filling_wall_in_the_top_regions_domain_of_determinacy_carries_the_rankine_state(surcharge):
+    """theta_w > pi/4 - phi/2 (31 > 30 deg): the top state's alpha line from the corner runs
+    outside the wall, so no characteristic enters the material at the corner ("determinate"):
+    both families arrive at the wall from the top surface, the top data and the axis determine
+    the whole wedge and the wall condition cannot be imposed.  The field is the active Rankine
+    state, admissible on a fully rough wall (it mobilises tan(delta_R) < tan(phi), delta_R =
+    29.98 deg here): no line, the wall stress is Rankine's to round-off at every resolution."""
+    inputs = dict(theta_w=31.0, phi=30.0, phi_w=35.0, surcharge=surcharge, state="filling")
+    for resolution in (12, 24):
+        result = granflow.solve_hopper(resolution=resolution, **inputs)
+        assert result.summary["discontinuities"] == [] and result.solution["regions"][0]["top_state_to_wall"]
+        friction = checks.wall_friction_ratio(result)
+        expected = _rankine_wall_friction(31.0, 30.0)
+        assert expected < math.tan(math.radians(30.0))
+        np.testing.assert_allclose(friction, expected, rtol=1e-9)
+        wall = result.wall
+        assert wall["x"][-1] == pytest.approx(result.summary["x_outlet"], rel=1e-12)
+        np.testing.assert_allclose(wall["sigma_n"], _rankine_wall_stress(result, wall["x"]),
+                                   rtol=1e-9, atol=1e-9 * wall["sigma_n"].max())
+        x_top = result.summary["x_top"]
+        for f in (0.8, 0.5, 0.2):
+            assert abs(checks.vertical_balance(result, f * x_top)) < 1e-10
+
+
+def test_filling_top_corner_criterion_sees_the_wall_in_the_top_domain():
+    """The corner criterion: for theta_w below pi/4 - phi/2 the top state's alpha ray enters the
+    material (a fan on a fully rough wall), above it no ray does ("determinate")."""
+    phi = math.radians(30.0)
+    for theta_w_deg, expected in ((29.9, "fan"), (30.1, "determinate"), (40.0, "determinate")):
+        tw = math.radians(theta_w_deg)
+        inside = lambda d: (math.cos(tw) * d[1] - math.sin(tw) * d[0] < 0) and d[0] < 0
+        psi_w = tw + 0.25 * math.pi + 0.5 * phi
+        kind, _ = corner_transition(0.5 * math.pi, psi_w, (-math.cos(tw), -math.sin(tw)), inside, phi, (-1.0, 1.0))
+        assert kind == expected, theta_w_deg
+
+
+def test_filling_structures_join_continuously_at_both_switches():
+    """Both ends of the Rankine structure are continuous with their neighbours.  The rough fan
+    (theta_w below 30 deg at phi 30) tends to the Rankine state as theta_w -> 30 (wall stress
+    gap 6e-6 at 29, 6e-9 at 29.9).  At theta_w = 35 an ordinary wall with phi_w below the
+    Rankine friction angle delta_R = 29.543 deg has a line from the corner; as phi_w -> delta_R
+    the line turns onto the wall and the wall stress tends to Rankine's (gap ~ (delta_R -
+    phi_w)^2: 1.9e-4 at 29, 1.4e-6 at 29.5); above delta_R the field is Rankine's."""
+    base = dict(phi=30.0, state="filling", surcharge=1000.0)
+    gaps = []
+    for theta_w in (29.0, 29.9):
+        result = granflow.solve_hopper(resolution=12, theta_w=theta_w, phi_w=35.0, **base)
+        assert "top_corner_fan" in result.solution["regions"][0]
+        x = np.linspace(0.2, 0.95, 5) * result.summary["x_top"]
+        gaps.append(np.max(np.abs(_wall_at(result, x) / _rankine_wall_stress(result, x) - 1.0)))
+    assert gaps[1] < 1e-2 * gaps[0] and gaps[0] < 3e-5, gaps
+    delta_r = math.degrees(math.atan(_rankine_wall_friction(35.0, 30.0)))
+    assert delta_r == pytest.approx(29.5432, abs=1e-4)
+    above = granflow.solve_hopper(resolution=12, theta_w=35.0, phi_w=delta_r + 0.05, **base)
+    assert above.summary["discontinuities"] == []
+    x = np.linspace(0.3, 1.3, 6)
+    gaps = []
+    for phi_w in (29.0, 29.5):
+        below = granflow.solve_hopper(resolution=12, theta_w=35.0, phi_w=phi_w, **base)
+        assert len(below.summary["discontinuities"]) == 1
+        np.testing.assert_allclose(checks.wall_friction_ratio(below), math.tan(math.radians(phi_w)), rtol=1e-9)
+        gaps.append(np.max(np.abs(_wall_at(below, x) / _wall_at(above, x) - 1.0)))
+    assert gaps[1] < 2e-2 * gaps[0] and gaps[0] < 5e-4, gaps
