@@ -94,3 +94,43 @@ def test_filling_structures_join_continuously_at_both_switches():
         np.testing.assert_allclose(checks.wall_friction_ratio(below), math.tan(math.radians(phi_w)), rtol=1e-9)
         gaps.append(np.max(np.abs(_wall_at(below, x) / _wall_at(above, x) - 1.0)))
     assert gaps[1] < 2e-2 * gaps[0] and gaps[0] < 5e-4, gaps
+
+
+def test_free_surface_filling_corner_root_next_to_the_edge_of_the_shooting_window():
+    """Just beyond the wall friction of the top corner's fan the filling line is weak and its
+    wall-side state nearly characteristic: shot from the wall, the wall values for which the shear
+    jump has a root before the field's fold form a window, and the root lies within 1e-4 of its
+    edge (the line 0.074 deg short of the fold here), which the scan of wall values missed ("the
+    corner field could not be found").  Shot from the line back to the wall the residual is
+    smooth (exact._corner_root_by_line): the root meets both jump conditions and the wall's psi."""
+    from granflow import exact
+    from granflow.physics import wall_psi
+
+    theta_w, phi, phi_w = (math.radians(a) for a in (12.99, 38.86, 20.92))
+    psi_w = float(wall_psi(theta_w + 0.5 * math.pi, phi, phi_w, "active", 0.5 * math.pi))
+    field = exact.free_surface_corner(theta_w, phi, psi_w, "active", -2.639743039620578)
+    s, psi = field.s_psi(np.array([field.theta_wall, field.theta_line]))
+    assert psi[0] == pytest.approx(psi_w, abs=1e-9)
+    jumps = exact._corner_jumps(field.theta_line, s[1], psi[1], math.sin(phi), field.top_factor, field.psi_top)
+    assert max(abs(jumps[0]), abs(jumps[1])) < 1e-11
+    assert field.s_wall == pytest.approx(0.708706, abs=2e-6)
+    assert math.degrees(field.theta_line - field.theta_wall) == pytest.approx(12.9266, abs=1e-3)
+    # the wall-side state at the line is close to characteristic (the fold: sin(phi) + cos 2 delta = 0)
+    assert abs(math.sin(phi) + math.cos(2.0 * (psi[1] - field.theta_line))) < 0.02
+
+
+def test_free_surface_filling_with_a_weak_corner_line_solves():
+    """The case of the corner root next to the window's edge solves: five lines, wall friction
+    tan(phi_w) at every wall row, tractions continuous across every line, vertical balance above
+    three sections shrinking under refinement (2.4e-3 at resolution 12, 4.1e-4 at 24)."""
+    inputs = dict(theta_w=12.99, phi=38.86, phi_w=20.92, state="filling")
+    residual = {}
+    for resolution in (12, 24):
+        result = granflow.solve_hopper(resolution=resolution, **inputs)
+        assert len(result.summary["discontinuities"]) == 5
+        np.testing.assert_allclose(checks.wall_friction_ratio(result), math.tan(math.radians(20.92)), rtol=1e-9)
+        for k in range(1, 6):
+            assert max(checks.traction_jumps(result, k)) < 1e-10
+        x_top = result.summary["x_top"]
+        residual[resolution] = max(abs(checks.vertical_balance(result, f * x_top)) for f in (0.8, 0.5, 0.2))
+    assert residual[12] < 5e-3 and residual[24] < 0.3 * residual[12], residual

@@ -1322,6 +1322,97 @@ class _RootCache:
 _corner_cache = _RootCache()
 
 
+def _corner_minus_state(theta, sin_phi, top_factor, psi_top):
+    """The state ``(s, psi)`` below a ray ``theta`` about the corner that the jump conditions
+    (15)-(16) join to the top state above it, other than the top state itself, or ``None``.
+
+    With ``a = 2 (psi - eta)`` (``eta = theta + pi/2`` the ray's normal) the traction on the ray
+    is ``p (-1 + sin phi cos a, sin phi sin a)``; equal obliquities give
+    ``sin a - k sin phi cos a = -k``, ``k = sin a+ / (-1 + sin phi cos a+)``, i.e.
+    ``R sin(a - beta) = -k`` with ``R = sqrt(1 + k^2 sin^2 phi)``, ``tan beta = k sin phi``: two
+    roots, ``a+`` and the other one; then ``s-`` from the normal traction.
+    """
+    eta = theta + 0.5 * math.pi
+    s_top = -math.cos(theta) / top_factor
+    a_plus = 2.0 * (psi_top - eta)
+    k = math.sin(a_plus) / (-1.0 + sin_phi * math.cos(a_plus))
+    r = math.hypot(1.0, k * sin_phi)
+    beta = math.atan2(k * sin_phi, 1.0)
+    c = math.asin(max(-1.0, min(1.0, -k / r)))
+    for a in (beta + c, beta + math.pi - c):
+        if abs(math.remainder(a - a_plus, 2.0 * math.pi)) > 1e-9:
+            return s_top * (-1.0 + sin_phi * math.cos(a_plus)) / (-1.0 + sin_phi * math.cos(a)), eta + 0.5 * a
+    return None
+
+
+def _corner_root_holds(sol, theta_line, sin_phi, top_factor, psi_top):
+    """True if the corner field ``sol`` (integrated from the wall) reaches the ray ``theta_line``
+    and meets both jump conditions with the top state there (:data:`_CORNER_ROOT_CHECK`)."""
+    if abs(sol.t[-1] - theta_line) > 1e-12:
+        return False
+    s, delta = sol.sol(theta_line)
+    jumps = _corner_jumps(theta_line, s, delta + theta_line, sin_phi, top_factor, psi_top)
+    return bool(max(abs(jumps[0]), abs(jumps[1])) <= _CORNER_ROOT_CHECK)
+
+
+def _corner_root_by_line(theta_wall, psi_wall, sin_phi, top_factor, psi_top, theta_char, theta_surface,
+                         theta_line0):
+    """The corner field's line angle found by shooting from the line back to the wall.
+
+    For a trial ray ``theta`` between the top state's characteristic ray from the corner
+    ``theta_char`` and the top surface ``theta_surface`` (where the line is spacelike for the top
+    state), the jump conditions give the state below it (:func:`_corner_minus_state`), and the
+    corner ODE integrated from there back to the wall gives ``psi`` on the wall: its residual
+    against ``psi_wall`` is a smooth function of ``theta`` (the integration starts at the line
+    and runs away from the field's fold beyond it).  This finds the roots that the shooting from
+    the wall misses where they lie within 1e-4 of the edge of the window of wall values for
+    which the shear jump has a root before the fold (the line just short of characteristic on
+    the wall side: the filling state just below the wall friction of the top corner's fan).  The
+    trial rays cluster toward ``theta_char``, where the jump vanishes.  Returns ``(s_wall,
+    theta_line)`` of the root nearest ``theta_line0``, or ``None``.
+    """
+    def fold(theta, y, sin_phi_):
+        return sin_phi_ + math.cos(2.0 * y[1]) - _FOLD_TOL
+
+    fold.terminal = True
+
+    def back(theta, rtol):
+        minus = _corner_minus_state(theta, sin_phi, top_factor, psi_top)
+        if minus is None or not minus[0] > 0.0:
+            return None
+        s_minus, psi_minus = minus
+        psi_minus += math.pi * round((psi_wall - psi_minus) / math.pi)
+        with np.errstate(under="ignore"):
+            sol = solve_ivp(_corner_rhs, (theta, theta_wall), [s_minus, psi_minus - theta], method="DOP853",
+                            rtol=rtol, atol=_ATOL * rtol / _RTOL, args=(sin_phi,), events=fold)
+        if sol.status != 0:
+            return None  # folded before the wall
+        return math.remainder(sol.y[1][-1] + theta_wall - psi_wall, math.pi), float(sol.y[0][-1])
+
+    trial = theta_char + (theta_surface - theta_char) * np.logspace(-8.0, 0.0, 81)[:-1]
+    values = [back(t, _CORNER_SCAN_RTOL) for t in trial]
+    roots = []
+    for i in range(len(trial) - 1):
+        a, b = values[i], values[i + 1]
+        if a is None or b is None or a[0] * b[0] > 0.0 or abs(a[0] - b[0]) > 0.5 * math.pi:
+            continue  # (a jump of the residual by about pi is its wrap-around, not a root)
+
+        def residual(t):
+            got = back(t, _RTOL)
+            if got is None:
+                raise _Fold(t, "the corner field folds before the wall")
+            return got[0]
+
+        try:
+            t_root = brentq(residual, trial[i], trial[i + 1], xtol=1e-15, rtol=1e-15)
+        except (ValueError, _Fold):
+            continue
+        roots.append((back(t_root, _RTOL)[1], t_root))
+    if not roots:
+        return None
+    return min(roots, key=lambda root: abs(root[1] - theta_line0))
+
+
 @functools.lru_cache(maxsize=64)
 def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
     """Solve the self-similar corner field of a free-surface hopper (see :class:`CornerField`).
@@ -1359,6 +1450,14 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
     span = theta_line0 - theta_wall
 
     theta_max = theta_wall + math.copysign(0.5 * math.pi, span)
+    # The top surface's ray from the corner (toward the axis) and the top state's characteristic
+    # ray between it and the wall: the line lies between the two (spacelike for the top state).
+    theta_surface = 1.5 * math.pi
+    eps = 0.25 * math.pi + 0.5 * phi
+    # (none: every ray of the material is spacelike for the top state)
+    theta_char = next((t + k * math.pi for t in (psi_top - eps, psi_top + eps) for k in range(-2, 4)
+                       if min(theta_wall, theta_surface) < t + k * math.pi < max(theta_wall, theta_surface)),
+                      theta_wall)
     if abs(sin_phi + math.cos(2.0 * (psi_wall - theta_wall))) <= _FOLD_TOL:
         # A fully rough wall (phi_w >= phi) is itself a characteristic: the radial system is
         # singular on it and the shooting cannot start (every integration would stop at once).
@@ -1440,22 +1539,28 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
                 break
             roots = roots_on(list(s_rough * (1.0 + np.linspace(low, high, int(round(100 * (high - low))) + 1))))
         if not roots:
-            raise ConvergenceError("the free-surface corner field could not be found (no root of the jump conditions)")
-        return roots[0] if len(roots) == 1 else min(roots, key=lambda sw: abs(line_for(sw)[0] - theta_line0))
+            by_line = _corner_root_by_line(theta_wall, psi_wall, sin_phi, top_factor, psi_top, theta_char,
+                                           theta_surface, theta_line0)
+            if by_line is None:
+                raise ConvergenceError("the free-surface corner field could not be found (no root of the jump "
+                                       "conditions)")
+            return by_line
+        s_root = roots[0] if len(roots) == 1 else min(roots, key=lambda sw: abs(line_for(sw)[0] - theta_line0))
+        return s_root, line_for(s_root)[0]
 
     # A root found before for the same inputs (by this same code: see _corner_cache) is used
     # once it is verified to be a root at full accuracy; anything else is shot again.
+    # The root is the pair (s_wall, theta_line), checked by both jumps at the line.
     key = _corner_cache_key(theta_w, phi, psi_wall, state, line_angle_guess)
-    s_wall = _corner_cache.get(key)
+    root = (_corner_cache.get(key), _corner_cache.get(key + "|line"))
     accuracy["rtol"] = _RTOL
-    if s_wall is not None:
-        check = normal_jump(s_wall)
-        if not (np.isfinite(check) and abs(check) <= _CORNER_ROOT_CHECK):
-            s_wall = None
-    if s_wall is None:
-        s_wall = shoot()
-        _corner_cache.put(key, s_wall)
-    theta_line = line_for(s_wall)[0]
+    if None not in root and not _corner_root_holds(integrate(*root), root[1], sin_phi, top_factor, psi_top):
+        root = (None, None)
+    if None in root:
+        root = shoot()
+        _corner_cache.put(key, root[0])
+        _corner_cache.put(key + "|line", root[1])
+    s_wall, theta_line = root
     sol = integrate(s_wall, theta_line)
     u = (s_wall, theta_line)
     return CornerField(phi=phi, psi_wall=psi_wall, psi_top=psi_top, top_factor=top_factor, theta_wall=theta_wall,
