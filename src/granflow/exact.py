@@ -1301,18 +1301,19 @@ class _RootCache:
             return {}
 
     def get(self, key):
+        """The stored root: a tuple of floats (``s_wall``, or ``s_wall, theta_line``), or ``None``."""
         value = self._read().get(key)
         try:
-            return float.fromhex(value) if isinstance(value, str) else None
+            return tuple(float.fromhex(v) for v in value.split()) or None if isinstance(value, str) else None
         except ValueError:
             return None
 
-    def put(self, key, root):
+    def put(self, key, *root):
         path = self._path()
         try:
             os.makedirs(os.path.dirname(path), exist_ok=True)
             data = self._read()
-            data[key] = float(root).hex()
+            data[key] = " ".join(float(v).hex() for v in root)
             with atomic_file(path, "w", encoding="utf-8") as f:
                 json.dump(data, f)
         except OSError:
@@ -1403,11 +1404,14 @@ def _corner_root_by_line(theta_wall, psi_wall, sin_phi, top_factor, psi_top, the
                 raise _Fold(t, "the corner field folds before the wall")
             return got[0]
 
-        try:
-            t_root = brentq(residual, trial[i], trial[i + 1], xtol=1e-15, rtol=1e-15)
-        except (ValueError, _Fold):
-            continue
-        roots.append((back(t_root, _RTOL)[1], t_root))
+        # (a root next to a trial ray may change sides at full accuracy: then the wider bracket)
+        for lo, hi in ((i, i + 1), (max(i - 1, 0), min(i + 2, len(trial) - 1))):
+            try:
+                t_root = brentq(residual, trial[lo], trial[hi], xtol=1e-15, rtol=1e-15)
+            except (ValueError, _Fold):
+                continue
+            roots.append((back(t_root, _RTOL)[1], t_root))
+            break
     if not roots:
         return None
     return min(roots, key=lambda root: abs(root[1] - theta_line0))
@@ -1526,7 +1530,8 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
         return roots
 
     def shoot():
-        """The root ``s_wall`` of the jump conditions nearest the weightless line angle."""
+        """The root ``(s_wall, theta_line)`` nearest the weightless line angle, and whether it was
+        shot from the line (:func:`_corner_root_by_line`)."""
         roots = roots_on(list(np.logspace(-2.0, 2.0, 21)))
         s_rough = math.cos(theta_w + phi) / math.cos(phi)
         # As phi_w nears phi the window of s_wall with a shear root narrows until the log grid's
@@ -1544,22 +1549,28 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
             if by_line is None:
                 raise ConvergenceError("the free-surface corner field could not be found (no root of the jump "
                                        "conditions)")
-            return by_line
+            return by_line, True
         s_root = roots[0] if len(roots) == 1 else min(roots, key=lambda sw: abs(line_for(sw)[0] - theta_line0))
-        return s_root, line_for(s_root)[0]
+        return (s_root, line_for(s_root)[0]), False
 
     # A root found before for the same inputs (by this same code: see _corner_cache) is used
     # once it is verified to be a root at full accuracy; anything else is shot again.
-    # The root is the pair (s_wall, theta_line), checked by both jumps at the line.
+    # (A root shot from the line is stored with its line angle, and checked by both jumps there:
+    # the shear root next to the window's edge is not refound from the wall value alone.)
     key = _corner_cache_key(theta_w, phi, psi_wall, state, line_angle_guess)
-    root = (_corner_cache.get(key), _corner_cache.get(key + "|line"))
+    stored = _corner_cache.get(key)
     accuracy["rtol"] = _RTOL
-    if None not in root and not _corner_root_holds(integrate(*root), root[1], sin_phi, top_factor, psi_top):
-        root = (None, None)
-    if None in root:
-        root = shoot()
-        _corner_cache.put(key, root[0])
-        _corner_cache.put(key + "|line", root[1])
+    root = None
+    if stored is not None and len(stored) == 1:
+        check = normal_jump(stored[0])
+        if np.isfinite(check) and abs(check) <= _CORNER_ROOT_CHECK:
+            root = stored[0], line_for(stored[0])[0]
+    elif stored is not None and len(stored) == 2:
+        if _corner_root_holds(integrate(*stored), stored[1], sin_phi, top_factor, psi_top):
+            root = stored
+    if root is None:
+        root, by_line = shoot()
+        _corner_cache.put(key, *(root if by_line else root[:1]))
     s_wall, theta_line = root
     sol = integrate(s_wall, theta_line)
     u = (s_wall, theta_line)
