@@ -134,3 +134,38 @@ def test_free_surface_filling_with_a_weak_corner_line_solves():
         x_top = result.summary["x_top"]
         residual[resolution] = max(abs(checks.vertical_balance(result, f * x_top)) for f in (0.8, 0.5, 0.2))
     assert residual[12] < 5e-3 and residual[24] < 0.3 * residual[12], residual
+
+
+def test_free_surface_filling_corner_line_degenerates_to_the_top_characteristic():
+    """A named limit: for a wall state just past the top state's psi (within about 0.5 deg here:
+    theta_w 18.4, phi 31.44, phi_w 27.88, psi_w = 90.49 deg; at theta_w 23, phi 30 from phi_w
+    about 28.6 deg up to the fan's 28.86) no line of the corner field exists.  Shot from a trial
+    line back to the wall, the residual of the wall's psi is one-signed and falls toward the top
+    state's alpha characteristic from the corner like a small power of the distance (exact ODE
+    integrations: no discretisation), so its only root is that characteristic, a line of zero
+    strength; the run stops with an error saying so.  (The roots found just outside the band lie
+    0.0003 deg beyond the characteristic at phi_w = 28.5.)"""
+    from scipy.integrate import solve_ivp
+
+    from granflow import exact
+    from granflow.errors import ConvergenceError
+    from granflow.physics import wall_psi
+
+    theta_w, phi, phi_w = (math.radians(a) for a in (18.4, 31.44, 27.88))
+    psi_w = float(wall_psi(theta_w + 0.5 * math.pi, phi, phi_w, "active", 0.5 * math.pi))
+    sin_phi = math.sin(phi)
+    theta_wall = math.pi + theta_w
+    theta_char = 1.5 * math.pi - (0.25 * math.pi + 0.5 * phi)
+    residual = []
+    for offset in np.radians([1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1]):
+        s_minus, psi_minus = exact._corner_minus_state(theta_char + offset, sin_phi, 1.0 + sin_phi, 0.5 * math.pi)
+        sol = solve_ivp(exact._corner_rhs, (theta_char + offset, theta_wall), [s_minus, psi_minus - theta_char - offset],
+                        method="DOP853", rtol=1e-11, atol=1e-13, args=(sin_phi,))
+        assert sol.status == 0
+        residual.append(math.remainder(sol.y[1][-1] + theta_wall - psi_w, math.pi))
+    residual = np.array(residual)
+    assert np.all(residual > 0.0) and np.all(np.diff(residual) > 0.0), np.degrees(residual)
+    slopes = np.diff(np.log(residual)) / math.log(10.0)  # log-log slope per decade: a small power
+    assert np.all((slopes > 0.02) & (slopes < 0.3)), slopes
+    with pytest.raises(ConvergenceError, match="degenerates to that characteristic"):
+        granflow.solve_hopper(theta_w=18.4, phi=31.44, phi_w=27.88, state="filling", resolution=12)

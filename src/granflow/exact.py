@@ -1390,8 +1390,10 @@ def _corner_root_by_line(theta_wall, psi_wall, sin_phi, top_factor, psi_top, the
             return None  # folded before the wall
         return math.remainder(sol.y[1][-1] + theta_wall - psi_wall, math.pi), float(sol.y[0][-1])
 
-    trial = theta_char + (theta_surface - theta_char) * np.logspace(-8.0, 0.0, 81)[:-1]
-    values = [back(t, _CORNER_SCAN_RTOL) for t in trial]
+    # (the scan at 1e-9: next to the characteristic the field starts close to its fold, where a
+    # coarse integration folds at once or strays)
+    trial = theta_char + (theta_surface - theta_char) * np.logspace(-6.0, 0.0, 61)[:-1]
+    values = [back(t, 1e-9) for t in trial]
     roots = []
     for i in range(len(trial) - 1):
         a, b = values[i], values[i + 1]
@@ -1413,6 +1415,11 @@ def _corner_root_by_line(theta_wall, psi_wall, sin_phi, top_factor, psi_top, the
             roots.append((back(t_root, _RTOL)[1], t_root))
             break
     if not roots:
+        near = [v[0] for v in values[:31] if v is not None]
+        if len(near) == 31 and all(v * near[0] > 0.0 for v in near) and abs(near[0]) < 0.5 * abs(near[-1]):
+            # one sign down to 1e-6 of the span from the characteristic, falling toward it: the only
+            # root is the characteristic itself, a line of zero strength
+            raise _Fold(theta_char, "degenerate")
         return None
     return min(roots, key=lambda root: abs(root[1] - theta_line0))
 
@@ -1544,8 +1551,17 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
                 break
             roots = roots_on(list(s_rough * (1.0 + np.linspace(low, high, int(round(100 * (high - low))) + 1))))
         if not roots:
-            by_line = _corner_root_by_line(theta_wall, psi_wall, sin_phi, top_factor, psi_top, theta_char,
-                                           theta_surface, theta_line0)
+            try:
+                by_line = _corner_root_by_line(theta_wall, psi_wall, sin_phi, top_factor, psi_top, theta_char,
+                                               theta_surface, theta_line0)
+            except _Fold:
+                raise ConvergenceError(
+                    "the free-surface corner field could not be found: shot from the line back to the wall, the "
+                    "residual of the wall's psi keeps its sign down to the top state's characteristic from the "
+                    "corner and vanishes only there, so the corner line degenerates to that characteristic "
+                    "(zero strength); the continuous corner field joined to the top region along it (wall "
+                    "state just past the top state's psi, below the wall friction of the corner fan) is not "
+                    "built") from None
             if by_line is None:
                 raise ConvergenceError("the free-surface corner field could not be found (no root of the jump "
                                        "conditions)")
