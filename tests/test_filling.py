@@ -169,3 +169,51 @@ def test_free_surface_filling_corner_line_degenerates_to_the_top_characteristic(
     assert np.all((slopes > 0.02) & (slopes < 0.3)), slopes
     with pytest.raises(ConvergenceError, match="degenerates to that characteristic"):
         granflow.solve_hopper(theta_w=18.4, phi=31.44, phi_w=27.88, state="filling", resolution=12)
+
+
+def _envelope_bend(result, x_points):
+    """The inward bend ``d / s^2`` of the alpha line leaving each wall node (``d`` its distance
+    from the wall at its second node past the wall, ``s`` the distance along), at ``x_points``."""
+    net = result.solution["regions"][0]["net"]
+    flat = net.flat()
+    tan_w = math.tan(math.radians(result.inputs["theta_w"]))
+    side = 1 if result.solution["regions"][0]["left"] == "wall" else 2
+    on_wall = np.flatnonzero(flat["kind"] == side)
+    xs, bends = [], []
+    for k in on_wall:
+        line = np.flatnonzero(flat["a"] == flat["a"][k])
+        line = line[flat["b"][line] > flat["b"][k]]
+        line = line[np.argsort(flat["b"][line])][:2]
+        if line.size < 2:
+            continue
+        j = line[1]
+        along = math.hypot(flat["x"][j] - flat["x"][k], flat["y"][j] - flat["y"][k])
+        xs.append(flat["x"][k])
+        bends.append((flat["x"][j] * tan_w - flat["y"][j]) / along ** 2)
+    order = np.argsort(xs)
+    return np.interp(x_points, np.asarray(xs)[order], np.asarray(bends)[order])
+
+
+def test_fully_rough_filling_cone_under_a_surcharge_stops_where_the_envelope_stops_bending_in():
+    """A named limit: the fully rough filling cone (top-corner fan, the wall the envelope of the
+    alpha lines leaving it) under 5 kPa, theta_w 25.96, phi 25.44 deg.  The alpha lines' bend into
+    the material shrinks down the wall (the hoop terms) and changes sign about 0.75 m above the
+    apex, a converged height: above it, with the outlet there, the cone solves (wall friction
+    tan(phi), vertical balance); the full cone stops with the error that names this, at points
+    just below it (0.648, 0.684 m at resolutions 12, 24)."""
+    inputs = dict(geometry="conical", theta_w=25.96, phi=25.44, phi_w=28.52, surcharge=5000.0, state="filling")
+    x = np.array([1.3, 1.1, 0.9])
+    bends, zeros = {}, {}
+    for resolution in (12, 24):
+        result = granflow.solve_hopper(resolution=resolution, outlet_width=0.75, **inputs)
+        np.testing.assert_allclose(checks.wall_friction_ratio(result), math.tan(math.radians(25.44)), rtol=1e-9)
+        assert abs(checks.vertical_balance(result, 0.5 * (result.summary["x_top"] + result.summary["x_outlet"]))) < 1e-3
+        bends[resolution] = _envelope_bend(result, x)
+        slope = (bends[resolution][2] - bends[resolution][1]) / (x[2] - x[1])
+        zeros[resolution] = x[2] - bends[resolution][2] / slope
+        with pytest.raises(granflow.errors.NumericalError, match="stop curving into the material") as failure:
+            granflow.solve_hopper(resolution=resolution, **inputs)
+        assert 0.6 < failure.value.point[0] < zeros[resolution]
+    assert np.all(bends[12] > 0.0) and np.all(np.diff(bends[12]) < 0.0)  # shrinking down the wall
+    np.testing.assert_allclose(bends[24], bends[12], rtol=0.4)
+    assert abs(zeros[24] - zeros[12]) < 0.03 and 0.7 < zeros[24] < 0.8, zeros

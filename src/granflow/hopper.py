@@ -442,8 +442,21 @@ def _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n):
     fan = PrescribedBoundary(fx[1:], fy[1:], fp[1:], fpsi[1:], last_on_boundary=True, name="fan")
     corner_side = ChainBoundary([(fan, count), (boundaries["wall"], None)])
     left, right = (corner_side, boundaries["axis"]) if data.reversed else (boundaries["axis"], corner_side)
-    net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
-                stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
+    try:
+        net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
+                    stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
+    except NumericalError as exc:
+        rough = hopper.geo.phi_w_rad >= law.phi
+        if not (law.axisymmetric and rough and "wall" in (exc.where or "")):
+            raise
+        # A fully rough filling cone: the wall is the envelope of the alpha lines leaving it, and in
+        # a cone their bend into the material shrinks down the wall (the hoop terms) until it
+        # changes sign; below that the rough wall state of this structure cannot be carried.
+        error = NumericalError("conical hopper, fully rough filling wall: the alpha lines leaving the wall (its "
+                               "envelope) stop curving into the material and the fan's net leaves the wall "
+                               f"(README, Conical hoppers); cause: {exc}")
+        error.where, error.point = exc.where, exc.point
+        raise error from exc
     # The fan's nodes before the last lie at the corner with psi between the two states: not wall
     # points (the last one, with the wall state, is the wall's first point).
     flat = net.flat()
