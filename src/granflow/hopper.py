@@ -290,7 +290,9 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
     other boundary the next vertex is, until a line reaches the outlet section or the region
     reaching the outlet has no further line.  A fully rough wall (``phi_w >= phi``) is an alpha
     line: a loaded wall vertex then starts a Goursat region at the vertex node itself
-    (:func:`_rough_wall_region`) instead of a seed.
+    (:func:`_rough_wall_region`) instead of a seed.  At the top corner the criterion may also find
+    a fan (:func:`_top_corner_fan`) or no characteristic of the top state entering the material,
+    where the wall lies in the top region's domain of determinacy (:func:`_top_state_to_wall`).
     """
     geo = problem.geometry
     law = _law(problem)
