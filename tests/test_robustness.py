@@ -579,6 +579,11 @@ def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled
         normal, shear = checks.traction_jumps(result, k)
         assert normal < 1e-8 and shear < 1e-8, (k, normal, shear)
     phi_w = min(inputs["phi_w"], inputs["phi"])
+    if result.solution["regions"][0].get("top_state_to_wall"):
+        # the wall in the top region's domain of determinacy: its friction is mobilised up to tan(phi_w)
+        friction = checks.wall_friction_ratio(result)
+        assert np.all((friction >= 0.0) & (friction <= math.tan(math.radians(phi_w)) * (1.0 + 1e-9)))
+        return
     np.testing.assert_allclose(checks.wall_friction_ratio(result), math.tan(math.radians(phi_w)), rtol=1e-9,
                                atol=1e-15)  # a smooth wall (phi_w = 0) carries round-off shear
 
