@@ -1307,18 +1307,19 @@ class _RootCache:
             return {}
 
     def get(self, key):
+        """The stored root: a tuple of floats (``s_wall``, or ``s_wall, theta_line``), or ``None``."""
         value = self._read().get(key)
         try:
-            return float.fromhex(value) if isinstance(value, str) else None
+            return tuple(float.fromhex(v) for v in value.split()) or None if isinstance(value, str) else None
         except ValueError:
             return None
 
-    def put(self, key, root):
+    def put(self, key, *root):
         path = self._path()
         try:
             os.makedirs(os.path.dirname(path), exist_ok=True)
             data = self._read()
-            data[key] = float(root).hex()
+            data[key] = " ".join(float(v).hex() for v in root)
             with atomic_file(path, "w", encoding="utf-8") as f:
                 json.dump(data, f)
         except OSError:
@@ -1326,6 +1327,107 @@ class _RootCache:
 
 
 _corner_cache = _RootCache()
+
+
+def _corner_minus_state(theta, sin_phi, top_factor, psi_top):
+    """The state ``(s, psi)`` below a ray ``theta`` about the corner that the jump conditions
+    (15)-(16) join to the top state above it, other than the top state itself, or ``None``.
+
+    With ``a = 2 (psi - eta)`` (``eta = theta + pi/2`` the ray's normal) the traction on the ray
+    is ``p (-1 + sin phi cos a, sin phi sin a)``; equal obliquities give
+    ``sin a - k sin phi cos a = -k``, ``k = sin a+ / (-1 + sin phi cos a+)``, i.e.
+    ``R sin(a - beta) = -k`` with ``R = sqrt(1 + k^2 sin^2 phi)``, ``tan beta = k sin phi``: two
+    roots, ``a+`` and the other one; then ``s-`` from the normal traction.
+    """
+    eta = theta + 0.5 * math.pi
+    s_top = -math.cos(theta) / top_factor
+    a_plus = 2.0 * (psi_top - eta)
+    k = math.sin(a_plus) / (-1.0 + sin_phi * math.cos(a_plus))
+    r = math.hypot(1.0, k * sin_phi)
+    beta = math.atan2(k * sin_phi, 1.0)
+    c = math.asin(max(-1.0, min(1.0, -k / r)))
+    for a in (beta + c, beta + math.pi - c):
+        if abs(math.remainder(a - a_plus, 2.0 * math.pi)) > 1e-9:
+            return s_top * (-1.0 + sin_phi * math.cos(a_plus)) / (-1.0 + sin_phi * math.cos(a)), eta + 0.5 * a
+    return None
+
+
+def _corner_root_holds(sol, theta_line, sin_phi, top_factor, psi_top):
+    """True if the corner field ``sol`` (integrated from the wall) reaches the ray ``theta_line``
+    and meets both jump conditions with the top state there (:data:`_CORNER_ROOT_CHECK`)."""
+    if abs(sol.t[-1] - theta_line) > 1e-12:
+        return False
+    s, delta = sol.sol(theta_line)
+    jumps = _corner_jumps(theta_line, s, delta + theta_line, sin_phi, top_factor, psi_top)
+    return bool(max(abs(jumps[0]), abs(jumps[1])) <= _CORNER_ROOT_CHECK)
+
+
+def _corner_root_by_line(theta_wall, psi_wall, sin_phi, top_factor, psi_top, theta_char, theta_surface,
+                         theta_line0):
+    """The corner field's line angle found by shooting from the line back to the wall.
+
+    For a trial ray ``theta`` between the top state's characteristic ray from the corner
+    ``theta_char`` and the top surface ``theta_surface`` (where the line is spacelike for the top
+    state), the jump conditions give the state below it (:func:`_corner_minus_state`), and the
+    corner ODE integrated from there back to the wall gives ``psi`` on the wall: its residual
+    against ``psi_wall`` is a smooth function of ``theta`` (the integration starts at the line
+    and runs away from the field's fold beyond it).  This finds the roots that the shooting from
+    the wall misses where they lie within 1e-4 of the edge of the window of wall values for
+    which the shear jump has a root before the fold (the line just short of characteristic on
+    the wall side: the filling state just below the wall friction of the top corner's fan).  The
+    trial rays cluster toward ``theta_char``, where the jump vanishes.  Returns ``(s_wall,
+    theta_line)`` of the root nearest ``theta_line0``, or ``None``.
+    """
+    def fold(theta, y, sin_phi_):
+        return sin_phi_ + math.cos(2.0 * y[1]) - _FOLD_TOL
+
+    fold.terminal = True
+
+    def back(theta, rtol):
+        minus = _corner_minus_state(theta, sin_phi, top_factor, psi_top)
+        if minus is None or not minus[0] > 0.0:
+            return None
+        s_minus, psi_minus = minus
+        psi_minus += math.pi * round((psi_wall - psi_minus) / math.pi)
+        with np.errstate(under="ignore"):
+            sol = solve_ivp(_corner_rhs, (theta, theta_wall), [s_minus, psi_minus - theta], method="DOP853",
+                            rtol=rtol, atol=_ATOL * rtol / _RTOL, args=(sin_phi,), events=fold)
+        if sol.status != 0:
+            return None  # folded before the wall
+        return math.remainder(sol.y[1][-1] + theta_wall - psi_wall, math.pi), float(sol.y[0][-1])
+
+    # (the scan at 1e-9: next to the characteristic the field starts close to its fold, where a
+    # coarse integration folds at once or strays)
+    trial = theta_char + (theta_surface - theta_char) * np.logspace(-6.0, 0.0, 61)[:-1]
+    values = [back(t, 1e-9) for t in trial]
+    roots = []
+    for i in range(len(trial) - 1):
+        a, b = values[i], values[i + 1]
+        if a is None or b is None or a[0] * b[0] > 0.0 or abs(a[0] - b[0]) > 0.5 * math.pi:
+            continue  # (a jump of the residual by about pi is its wrap-around, not a root)
+
+        def residual(t):
+            got = back(t, _RTOL)
+            if got is None:
+                raise _Fold(t, "the corner field folds before the wall")
+            return got[0]
+
+        # (a root next to a trial ray may change sides at full accuracy: then the wider bracket)
+        for lo, hi in ((i, i + 1), (max(i - 1, 0), min(i + 2, len(trial) - 1))):
+            try:
+                t_root = brentq(residual, trial[lo], trial[hi], xtol=1e-15, rtol=1e-15)
+            except (ValueError, _Fold):
+                continue
+            roots.append((back(t_root, _RTOL)[1], t_root))
+            break
+    if not roots:
+        near = [v[0] for v in values[:31] if v is not None]
+        if len(near) == 31 and all(v * near[0] > 0.0 for v in near) and abs(near[0]) < 0.5 * abs(near[-1]):
+            # one sign down to 1e-6 of the span from the characteristic, falling toward it: the only
+            # root is the characteristic itself, a line of zero strength
+            raise _Fold(theta_char, "degenerate")
+        return None
+    return min(roots, key=lambda root: abs(root[1] - theta_line0))
 
 
 @functools.lru_cache(maxsize=64)
@@ -1365,6 +1467,14 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
     span = theta_line0 - theta_wall
 
     theta_max = theta_wall + math.copysign(0.5 * math.pi, span)
+    # The top surface's ray from the corner (toward the axis) and the top state's characteristic
+    # ray between it and the wall: the line lies between the two (spacelike for the top state).
+    theta_surface = 1.5 * math.pi
+    eps = 0.25 * math.pi + 0.5 * phi
+    # (none: every ray of the material is spacelike for the top state)
+    theta_char = next((t + k * math.pi for t in (psi_top - eps, psi_top + eps) for k in range(-2, 4)
+                       if min(theta_wall, theta_surface) < t + k * math.pi < max(theta_wall, theta_surface)),
+                      theta_wall)
     if abs(sin_phi + math.cos(2.0 * (psi_wall - theta_wall))) <= _FOLD_TOL:
         # A fully rough wall (phi_w >= phi) is itself a characteristic: the radial system is
         # singular on it and the shooting cannot start (every integration would stop at once).
@@ -1433,7 +1543,8 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
         return roots
 
     def shoot():
-        """The root ``s_wall`` of the jump conditions nearest the weightless line angle."""
+        """The root ``(s_wall, theta_line)`` nearest the weightless line angle, and whether it was
+        shot from the line (:func:`_corner_root_by_line`)."""
         roots = roots_on(list(np.logspace(-2.0, 2.0, 21)))
         s_rough = math.cos(theta_w + phi) / math.cos(phi)
         # As phi_w nears phi the window of s_wall with a shear root narrows until the log grid's
@@ -1446,22 +1557,43 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
                 break
             roots = roots_on(list(s_rough * (1.0 + np.linspace(low, high, int(round(100 * (high - low))) + 1))))
         if not roots:
-            raise ConvergenceError("the free-surface corner field could not be found (no root of the jump conditions)")
-        return roots[0] if len(roots) == 1 else min(roots, key=lambda sw: abs(line_for(sw)[0] - theta_line0))
+            try:
+                by_line = _corner_root_by_line(theta_wall, psi_wall, sin_phi, top_factor, psi_top, theta_char,
+                                               theta_surface, theta_line0)
+            except _Fold:
+                raise ConvergenceError(
+                    "the free-surface corner field could not be found: shot from the line back to the wall, the "
+                    "residual of the wall's psi keeps its sign down to the top state's characteristic from the "
+                    "corner and vanishes only there, so the corner line degenerates to that characteristic "
+                    "(zero strength); the continuous corner field joined to the top region along it (wall "
+                    "state just past the top state's psi, below the wall friction of the corner fan) is not "
+                    "built") from None
+            if by_line is None:
+                raise ConvergenceError("the free-surface corner field could not be found (no root of the jump "
+                                       "conditions)")
+            return by_line, True
+        s_root = roots[0] if len(roots) == 1 else min(roots, key=lambda sw: abs(line_for(sw)[0] - theta_line0))
+        return (s_root, line_for(s_root)[0]), False
 
     # A root found before for the same inputs (by this same code: see _corner_cache) is used
     # once it is verified to be a root at full accuracy; anything else is shot again.
+    # (A root shot from the line is stored with its line angle, and checked by both jumps there:
+    # the shear root next to the window's edge is not refound from the wall value alone.)
     key = _corner_cache_key(theta_w, phi, psi_wall, state, line_angle_guess)
-    s_wall = _corner_cache.get(key)
+    stored = _corner_cache.get(key)
     accuracy["rtol"] = _RTOL
-    if s_wall is not None:
-        check = normal_jump(s_wall)
-        if not (np.isfinite(check) and abs(check) <= _CORNER_ROOT_CHECK):
-            s_wall = None
-    if s_wall is None:
-        s_wall = shoot()
-        _corner_cache.put(key, s_wall)
-    theta_line = line_for(s_wall)[0]
+    root = None
+    if stored is not None and len(stored) == 1:
+        check = normal_jump(stored[0])
+        if np.isfinite(check) and abs(check) <= _CORNER_ROOT_CHECK:
+            root = stored[0], line_for(stored[0])[0]
+    elif stored is not None and len(stored) == 2:
+        if _corner_root_holds(integrate(*stored), stored[1], sin_phi, top_factor, psi_top):
+            root = stored
+    if root is None:
+        root, by_line = shoot()
+        _corner_cache.put(key, *(root if by_line else root[:1]))
+    s_wall, theta_line = root
     sol = integrate(s_wall, theta_line)
     u = (s_wall, theta_line)
     return CornerField(phi=phi, psi_wall=psi_wall, psi_top=psi_top, top_factor=top_factor, theta_wall=theta_wall,
