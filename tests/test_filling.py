@@ -167,8 +167,9 @@ def test_free_surface_filling_corner_line_degenerates_to_the_top_characteristic(
     assert np.all(residual > 0.0) and np.all(np.diff(residual) > 0.0), np.degrees(residual)
     slopes = np.diff(np.log(residual)) / math.log(10.0)  # log-log slope per decade: a small power
     assert np.all((slopes > 0.02) & (slopes < 0.3)), slopes
-    with pytest.raises(ConvergenceError, match="degenerates to that characteristic"):
+    with pytest.raises(ConvergenceError, match="degenerates to that characteristic") as failure:
         granflow.solve_hopper(theta_w=18.4, phi=31.44, phi_w=27.88, state="filling", resolution=12)
+    assert failure.value.limit == "filling_characteristic_corner"
 
 
 def _envelope_bend(result, x_points):
@@ -214,6 +215,7 @@ def test_fully_rough_filling_cone_under_a_surcharge_stops_where_the_envelope_sto
         with pytest.raises(granflow.errors.NumericalError, match="stop curving into the material") as failure:
             granflow.solve_hopper(resolution=resolution, **inputs)
         assert 0.6 < failure.value.point[0] < zeros[resolution]
+        assert failure.value.limit == "cone_rough_filling_envelope"
     assert np.all(bends[12] > 0.0) and np.all(np.diff(bends[12]) < 0.0)  # shrinking down the wall
     np.testing.assert_allclose(bends[24], bends[12], rtol=0.4)
     assert abs(zeros[24] - zeros[12]) < 0.03 and 0.7 < zeros[24] < 0.8, zeros

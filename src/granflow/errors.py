@@ -123,6 +123,17 @@ PHYSICAL_LIMITS = {
         "completed next to the axis (its hoop stress is singular there), so the wedge's pattern of "
         "lines has no conical counterpart here",
         "Use a wedge (--geometry wedge), or --top radial for the cone's radial field"),
+    "filling_characteristic_corner": (
+        "filling under a free surface: the wall state lies just past the top state, where the "
+        "discontinuity from the top corner has shrunk to a characteristic (zero strength); the "
+        "continuous corner field this needs is not built",
+        "A wall friction outside this narrow band (about 28.6-28.86 deg at theta_w = 23, phi = 30), or a "
+        "small surcharge, solves"),
+    "cone_rough_filling_envelope": (
+        "conical hopper, fully rough wall, filling: the wall is the envelope of the stress "
+        "characteristics leaving it, and below this height they stop curving into the material, so "
+        "the wall's rough state cannot be carried further down",
+        "A wall friction below phi, a higher outlet, or a wedge solves"),
     "cone_rough_free_surface": (
         "conical hopper with a fully rough wall under a free surface: the corner region folds in "
         "the thin layer next to the wall",

@@ -1567,7 +1567,7 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
                     "corner and vanishes only there, so the corner line degenerates to that characteristic "
                     "(zero strength); the continuous corner field joined to the top region along it (wall "
                     "state just past the top state's psi, below the wall friction of the corner fan) is not "
-                    "built") from None
+                    "built", limit="filling_characteristic_corner") from None
             if by_line is None:
                 raise ConvergenceError("the free-surface corner field could not be found (no root of the jump "
                                        "conditions)")

@@ -464,7 +464,7 @@ def _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n):
         # changes sign; below that the rough wall state of this structure cannot be carried.
         error = NumericalError("conical hopper, fully rough filling wall: the alpha lines leaving the wall (its "
                                "envelope) stop curving into the material and the fan's net leaves the wall "
-                               f"(README, Conical hoppers); cause: {exc}")
+                               f"(README, Conical hoppers); cause: {exc}", limit="cone_rough_filling_envelope")
         error.where, error.point = exc.where, exc.point
         raise error from exc
     # The fan's nodes before the last lie at the corner with psi between the two states: not wall
