@@ -661,8 +661,8 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
     ``x`` below which it ends).  At most one
     discontinuity, whose first node is ``line_first`` (columns :data:`LINE_COLUMNS`), which may
     end on the lines ``ends`` (point, direction), with its plus side read from the net
-    ``plus_*``.  The march stops after the first row entirely below ``x = stop_below`` (and,
-    with a discontinuity, once the line has ended or passed below it).
+    ``plus_*``.  The march stops after the second consecutive row entirely below ``x = stop_below``
+    (and, with a discontinuity, once the line has ended or passed below it).
 
     Returns ``(status, err_m, err_side, err_x, err_y, stopped, x, y, p, psi, kind, row_start,
     row_n0, row_left_on, row_right_on, line_nodes, line_end, line_family_alpha)``; ``err_side``
@@ -702,6 +702,7 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
     prev = np.empty(4)
     end = np.zeros(4)
     out = np.empty(_NLC)
+    rows_below = 0
     for m in range(1, max_generations + 1):
         p0, p1 = row_start[rows - 1], row_start[rows]
         plen = p1 - p0
@@ -862,7 +863,11 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
                     break
             if below and nlines > 0 and line_end < 0 and lines[nlines - 1, 0] >= stop_below:
                 below = False  # a line still above the outlet must first reach it
-            if below:
+            # Two rows in a row below the level: a boundary (wall, axis) takes a node every other
+            # generation only, so the triangles between the last two rows cover the level next to it
+            # only once both lie below (one row below can leave a strip beside the boundary above it).
+            rows_below = rows_below + 1 if below else 0
+            if rows_below >= 2:
                 stopped = STOP_OUTLET
                 break
     return (OK, 0, 0, 0.0, 0.0, stopped, X[:total].copy(), Y[:total].copy(), P[:total].copy(), S[:total].copy(),

@@ -192,6 +192,7 @@ def corner_region_net(law, corner_field, vertex, data, plus, plus_orientation, e
     labels = (a_lab, b_lab)
     line_ended = False
     stopped = "max_generations"
+    rows_below = 0
     for m in range(1, max_generations + 1):
         a_prev, b_prev = labels
         if a_prev.size == 0:
@@ -254,7 +255,11 @@ def corner_region_net(law, corner_field, vertex, data, plus, plus_orientation, e
         lons.append(left_on)
         rons.append(right_on)
         labels = (a_arr, b_arr)
-        if np.all(x < stop_below) and (line_ended or line.nodes[-1]["x"] < stop_below):
+        # two consecutive rows below the level (as granflow.net.march: the wall's nodes come
+        # every other generation, and the level beside it is covered once both lie below)
+        below = np.all(x < stop_below) and (line_ended or line.nodes[-1]["x"] < stop_below)
+        rows_below = rows_below + 1 if below else 0
+        if rows_below >= 2:
             stopped = "outlet"
             break
     counts = [len(v) for v in rows_x]

@@ -384,9 +384,10 @@ def march(law, orientation, first_row, left=None, right=None, stop_below=None, m
     left, right : LineBoundary, CharacteristicBoundary, PrescribedBoundary, DiscontinuityBoundary, ChainBoundary or None
         The boundaries at the two ends of each row.
     stop_below : float, optional
-        End the march after the first row lying entirely below ``x = stop_below`` (with a
-        discontinuity boundary, once its line has also ended or passed below); recorded as
-        ``"outlet"``.
+        End the march after the second consecutive row lying entirely below ``x = stop_below``
+        (with a discontinuity boundary, once its line has also ended or passed below); recorded
+        as ``"outlet"``.  (A wall or axis has a node every other generation: the triangles of the
+        last two rows cover the level beside it only once both lie below it.)
     max_generations : int
         Hard limit; reaching it ends the march with reason ``"max_generations"``.
 
