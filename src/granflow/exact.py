@@ -1261,6 +1261,9 @@ def _corner_line(sol, theta, theta_line0, sin_phi, top_factor, psi_top):
 
 #: Tolerance of the scan for the corner field's brackets (the root is polished at _RTOL).
 _CORNER_SCAN_RTOL = 1e-5
+#: Bisections of an edge of existence of the shear root in the corner scan (to round-off: the
+#: root can lie within 1e-3 of s_wall of the edge, see ``free_surface_corner``).
+_CORNER_EDGE_BISECTIONS = 60
 #: A stored corner root is used only if the normal jump there is this small at full accuracy
 #: (a polished root leaves about 1e-15).
 _CORNER_ROOT_CHECK = 1e-11
@@ -1390,22 +1393,34 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
         got = line_for(sw)
         return np.nan if got is None else got[1]
 
+    def edge(without, with_root):
+        """The wall value between ``without`` (no shear root) and ``with_root`` where the shear root
+        appears, on the side of ``with_root``, bisected to round-off."""
+        for _ in range(_CORNER_EDGE_BISECTIONS):
+            mid = 0.5 * (without + with_root)
+            if mid in (without, with_root):
+                break
+            if np.isfinite(normal_jump(mid)):
+                with_root = mid
+            else:
+                without = mid
+        return with_root
+
     def roots_on(grid):
         """The roots ``s_wall`` of the jump conditions bracketed on a grid of wall values."""
         accuracy["rtol"] = _CORNER_SCAN_RTOL
         values = [normal_jump(sw) for sw in grid]
         # Where the shear root appears or disappears between two grid points, move the grid point
-        # that has none up to the edge of existence (bisection), so no root is lost there.
+        # that has none up to the edge of existence (bisection), so no root is lost there.  The
+        # edge is bisected to round-off: the shear root can appear where the field reaches its
+        # fold (a characteristic ray) with the normal jump small, and the root then lies just
+        # inside the edge (phi_w = 0, phi = 30: 5e-4 of s_wall from it at theta_w = 14 deg, where
+        # ten bisections stopped beyond it and the root was lost).
         for i in range(len(grid) - 1):
             a, b = values[i], values[i + 1]
             if np.isfinite(a) != np.isfinite(b):
                 lo, hi = (grid[i], grid[i + 1]) if np.isfinite(b) else (grid[i + 1], grid[i])
-                for _ in range(10):
-                    mid = 0.5 * (lo + hi)
-                    if np.isfinite(normal_jump(mid)):
-                        hi = mid
-                    else:
-                        lo = mid
+                hi = edge(lo, hi)
                 if np.isfinite(a):
                     grid[i + 1], values[i + 1] = hi, normal_jump(hi)
                 else:
@@ -1415,8 +1430,16 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
         accuracy["rtol"] = _RTOL
         roots = []
         for lo, hi in brackets:
-            # polish at full accuracy; widen slightly in case the coarse bracket moved
+            # polish at full accuracy: an end at an edge of existence (from the scan's accuracy) is
+            # moved to the edge at this accuracy; otherwise widen slightly in case the bracket moved
             a, b = normal_jump(lo), normal_jump(hi)
+            if np.isfinite(a) != np.isfinite(b):
+                if np.isfinite(a):
+                    hi = edge(hi, lo)
+                    b = normal_jump(hi)
+                else:
+                    lo = edge(lo, hi)
+                    a = normal_jump(lo)
             while not (np.isfinite(a) and np.isfinite(b) and a * b < 0.0) and hi - lo < 1.0:
                 lo, hi = lo * 0.999, hi * 1.001
                 a, b = normal_jump(lo), normal_jump(hi)
