@@ -689,10 +689,43 @@ def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, n
     if lam <= 0.0:
         raise NumericalError(f"cannot start {name}: the seed does not reach the line", name, vertex)
     d0 = (vertex[0] + lam * d_line[0], vertex[1] + lam * d_line[1])
-    t = np.linspace(0.0, 1.0, n + 1)
+    t = _seed_fractions(vertex, b0, d0, down, d_line, (da, db), n)
     sx = b0[0] + t * (d0[0] - b0[0])
     sy = b0[1] + t * (d0[1] - b0[1])
     return sx, sy, np.full_like(sx, p_minus), np.full_like(sx, psi_b)
+
+
+def _seed_fractions(vertex, b0, d0, down, d_line, directions, n):
+    """Fractions ``t`` (0 at the boundary end ``b0``, 1 at the line end ``d0``) of a vertex seed's points.
+
+    In the uniform vertex state the net is self-similar about the vertex: the characteristics of
+    one family from the seed meet the line at distances ``L(t)`` from the vertex, from ``L0`` (from
+    ``b0``) down to ``l0 = |d0|``; those of the other family meet the boundary at ``B(t)``, from
+    ``r0 = |b0|`` up to ``B1``; their reflections tile the line and the boundary with copies scaled
+    by ``Q = (L0/l0)(B1/r0)`` per cycle.  Both traces are affine in ``t``: points uniform in ``t``
+    put one step of ``(L0/l0 - 1)/n`` (relative) at the start of each cycle, which is large where
+    the line is nearly characteristic of the family arriving at it (``Q`` ~ 1/angle: at
+    ``theta_w = 15`` deg, ``phi_w = 0``, the line's steps jumped sevenfold once the seed's
+    characteristics were used up, and the next node was beyond the wall).  Points uniform in
+    ``ln B(t) - ln L(t)`` keep every step of both traces within the factor ``Q**(1/n)``; for an
+    ordinary vertex (``Q`` of a few) they are close to uniform.
+    """
+    ratios = []
+    for on_line in (True, False):
+        # a family meeting the line from b0 (beyond d0), or the boundary from d0 (beyond b0)
+        start, ray, own = (b0, d_line, d0) if on_line else (d0, down, b0)
+        own_distance = math.hypot(own[0] - vertex[0], own[1] - vertex[1])
+        hits = [ray_line_parameter(vertex, ray, start, d, tol=1e-12) for d in directions]
+        hits = [h for h in hits if h is not None and h > own_distance]
+        if len(hits) != 1:
+            return np.linspace(0.0, 1.0, n + 1)  # not the two-sided vertex net: uniform points
+        ratios.append(hits[0] / own_distance)
+    ratio_line, ratio_boundary = ratios
+    t = np.linspace(0.0, 1.0, 64 * n + 1)
+    f = np.log1p(t * (ratio_boundary - 1.0)) - np.log1p((1.0 - t) * (ratio_line - 1.0))
+    out = np.interp(np.linspace(f[0], f[-1], n + 1), f, t)
+    out[0], out[-1] = 0.0, 1.0
+    return out
 
 
 def _first_line_node(plus, x, y, psi_minus, eta_vertex, d_line, phi):
