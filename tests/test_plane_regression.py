@@ -17,6 +17,17 @@ different moves the lowest regions' nodes by 1e-9 and two nodes across the outle
 the corner root must come from the same scan (it does: :func:`granflow.exact.free_surface_corner`
 scans the same log grid first).  The radial-top and the surcharged filling cases start no corner field and are the
 417ec45 numbers still.
+
+All three were re-recorded once more, deliberately (issue 12), for two changes that move the
+nets by their discretisation error: every march now ends after the second consecutive row below
+the outlet instead of the first (a wall or axis has a node every other generation, and one row
+below left a strip beside it above the outlet uncovered: the radial top's 2963 nodes are 2975,
+its wall values the same to 1e-12, the outlet force, read on the longer net, 385.38125 -> 385.38005), and a vertex
+seed's points are spaced uniformly in the log of their characteristics' traces on the boundary
+and the line (``hopper._seed_fractions``) instead of uniformly along the seed.  Old and new,
+resolution 12 and 48: default wall_sigma_n_max 25137.24 / 25138.84 and 25153.21 / 25153.25
+(differences 6.4e-5 and 1.5e-6 relative, against 6e-4 between the resolutions), line ends
+2.5e-4 and 1.8e-5 apart; filling wall force 2.5e-5 and 1.5e-6 relative.
 """
 
 import numpy as np
@@ -35,50 +46,50 @@ def _close(value, expected):
 def test_default_flat_top_wedge_is_unchanged():
     result = granflow.solve_hopper(resolution=12)
     s = result.summary
-    assert s["nodes"] == 32382 and s["regions"] == 10
-    _close(s["wall_sigma_n_max"], 25137.239785214126)
-    _close(s["wall_sigma_n_mean"], 12742.647228753553)
-    _close(s["wall_force_normal"], 29351.084850136336)
-    _close(s["wall_force_shear"], 5971.545703340343)
-    _close(s["outlet_force"], 378.0280927550307)
-    _close(s["discharge_rate"], 0.20007776545184752)
+    assert s["nodes"] == 32472 and s["regions"] == 10
+    _close(s["wall_sigma_n_max"], 25138.839156036953)
+    _close(s["wall_sigma_n_mean"], 12743.394904305102)
+    _close(s["wall_force_normal"], 29352.807026710787)
+    _close(s["wall_force_shear"], 5971.896084124428)
+    _close(s["outlet_force"], 377.96724060974174)
+    _close(s["discharge_rate"], 0.20034835171750698)
     ends = [
-        [1.9069113716173165, 0.0],
-        [1.1765840244167405, 0.499430287519453],
-        [1.0796069244647362, 0.0],
-        [0.6926736110310171, 0.2940225037356342],
-        [0.6389329983302761, 0.0],
-        [0.41236099755960715, 0.17503685865112353],
-        [0.38079026403725796, 0.0],
-        [0.24606516711755197, 0.10444846658780854],
-        [0.2355852365823753, 0.02212664609920163],
+        [1.9069113716173156, 0.0],
+        [1.1765089087604599, 0.4993984028150589],
+        [1.0794302807318248, 0.0],
+        [0.6924267320064565, 0.2939177098070579],
+        [0.6386827852740949, 0.0],
+        [0.4122779657531023, 0.17500161374031784],
+        [0.38077406413802356, 0.0],
+        [0.2460763567535884, 0.10445321630650857],
+        [0.2355852365823753, 0.022092815147760736],
     ]
     got = np.array([d["end"] for d in s["discontinuities"]])
     np.testing.assert_allclose(got, ends, rtol=REL, atol=1e-14)
-    _close(float(np.sum(result.field["p"])), 190252716.39932412)
-    _close(float(np.sum(result.field["psi"])), 11146.410909492453)
-    _close(float(np.sum(result.field["u"])), -12466.031108300122)
+    _close(float(np.sum(result.field["p"])), 191039195.77259287)
+    _close(float(np.sum(result.field["psi"])), 11942.020568543781)
+    _close(float(np.sum(result.field["u"])), -12516.148600784592)
     # the balance residual is a small difference of large forces: compare it absolutely
-    assert checks.vertical_balance(result, 1.0) == pytest.approx(0.0002570368127058559, abs=1e-13)
+    assert checks.vertical_balance(result, 1.0) == pytest.approx(0.000274343193477755, abs=1e-13)
 
 
 def test_radial_top_wedge_is_unchanged():
     run = granflow.solve_hopper(resolution=12, top="radial")
     s = run.summary
-    assert s["nodes"] == 2963
+    assert s["nodes"] == 2975
     _close(s["wall_sigma_n_max"], 49489.37623790134)
     _close(s["wall_force_normal"], 62692.315413720535)
-    _close(s["outlet_force"], 385.3812539450172)
-    _close(float(np.sum(run.field["p"])), 33556780.951992914)
-    _close(float(np.sum(run.field["psi"])), 1103.1026290448651)
+    _close(s["outlet_force"], 385.3800502453204)
+    _close(float(np.sum(run.field["p"])), 33589346.34341956)
+    _close(float(np.sum(run.field["psi"])), 1107.8433557580947)
 
 
 def test_filling_wedge_is_unchanged():
     result = granflow.solve_hopper(resolution=12, state="filling", surcharge=1000.0)
     s = result.summary
-    assert s["nodes"] == 14070 and s["regions"] == 4
-    _close(s["wall_sigma_n_max"], 25383.498263466103)
-    _close(s["wall_force_normal"], 19760.551732610755)
-    _close(s["outlet_force"], 13474.251265084204)
-    _close(float(np.sum(result.field["p"])), 256480581.3406518)
-    np.testing.assert_allclose(s["discontinuities"][0]["end"], [0.9069069250442469, 0.0], rtol=REL, atol=1e-14)
+    assert s["nodes"] == 14079 and s["regions"] == 4
+    _close(s["wall_sigma_n_max"], 25383.34641893637)
+    _close(s["wall_force_normal"], 19761.042539609283)
+    _close(s["outlet_force"], 13474.438798769206)
+    _close(float(np.sum(result.field["p"])), 255704592.9887041)
+    np.testing.assert_allclose(s["discontinuities"][0]["end"], [0.906890004340957, 0.0], rtol=REL, atol=1e-14)
