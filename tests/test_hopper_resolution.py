@@ -1,0 +1,134 @@
+"""Valid wedge cases whose outcome depended on the resolution (issue 12, section 3).
+
+Three causes, each fixed in the shared mechanism:
+
+* a march stopped after the first row below the outlet: a wall or axis takes a node every other
+  generation, so the triangles could leave a strip beside it above the outlet uncovered, and the
+  outlet section (or a line's last node) was read outside the net (theta_w = 17, phi = 35,
+  phi_w = 15 failed at resolutions 16 and 24);
+* the corner scan bisected the edge where the shear root appears ten times only, and lost roots
+  lying just inside it (smooth walls at phi = 30: no corner field at theta_w = 14 deg);
+* a vertex seed with points uniform along it: where a line is nearly characteristic of the
+  family arriving at it (smooth steep walls: 0.5-0.9 deg), the self-similar vertex net's cycles
+  started with a step (Q - 1)/n, and the line's next node landed beyond the wall or the axis at
+  generation 12 n + 2 (theta_w = 15, 16 deg, phi_w = 0, at resolutions 12-32).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import granflow
+from granflow import checks, exact, hopper
+from granflow.errors import NumericalError
+
+SMOOTH = [dict(theta_w=14.0, phi=30.0, phi_w=0.0), dict(theta_w=15.0, phi=30.0, phi_w=0.0),
+          dict(theta_w=16.0, phi=30.0, phi_w=0.0)]
+NEAR_OUTLET = dict(theta_w=17.0, phi=35.0, phi_w=15.0)
+
+
+def _check_invariants(result, phi_w, resolution):
+    """Wall friction, traction continuity on every line, vertical balance (as test_hopper_flat).
+
+    The balance converges (at 0.8 x_top: 2.8e-3, 1.2e-3, 2.2e-4 at resolutions 12, 24, 48 for
+    theta_w = 17 deg; 1.6e-4, 7.2e-5, 9.0e-6 for the smooth theta_w = 15): bounded here at first order.
+    """
+    ratio = checks.wall_friction_ratio(result)
+    np.testing.assert_allclose(ratio, math.tan(math.radians(phi_w)), rtol=1e-12, atol=1e-12)
+    for k in range(1, len(result.summary["discontinuities"]) + 1):
+        normal, shear = checks.traction_jumps(result, k)
+        assert normal < 1e-9 and shear < 1e-9
+    x_top = result.summary["x_top"]
+    for f in (0.8, 0.5):
+        assert abs(checks.vertical_balance(result, f * x_top)) < 0.05 / resolution
+
+
+@pytest.mark.parametrize("resolution", [12, 24])
+@pytest.mark.parametrize("case", SMOOTH + [NEAR_OUTLET], ids=["smooth14", "smooth15", "smooth16", "near_outlet"])
+def test_formerly_failing_cases_solve(case, resolution):
+    result = granflow.solve_hopper(resolution=resolution, **case)
+    assert result.summary["status"] == 0
+    assert result.summary["discontinuities"][-1]["end_on"] == "outlet"
+    _check_invariants(result, case["phi_w"], resolution)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", SMOOTH + [NEAR_OUTLET], ids=["smooth14", "smooth15", "smooth16", "near_outlet"])
+def test_formerly_failing_cases_solve_at_48(case):
+    _check_invariants(granflow.solve_hopper(resolution=48, **case), case["phi_w"], 48)
+
+
+def _outcome(case, resolution):
+    try:
+        granflow.solve_hopper(resolution=resolution, **case)
+    except NumericalError as exc:
+        return type(exc).__name__
+    return "ok"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", [SMOOTH[1], SMOOTH[2], NEAR_OUTLET], ids=["smooth15", "smooth16", "near_outlet"])
+def test_outcome_does_not_depend_on_the_resolution(case):
+    outcomes = {n: _outcome(case, n) for n in (12, 16, 24, 32, 48)}
+    assert len(set(outcomes.values())) == 1, outcomes
+
+
+def test_outlet_section_is_inside_the_last_region():
+    # line 14 ends on the outlet section; the region below it used to stop one row too early
+    result = granflow.solve_hopper(resolution=16, **NEAR_OUTLET)
+    x_out = result.summary["x_outlet"]
+    assert checks.section_force(result, x_out) == pytest.approx(result.summary["outlet_force"])
+    for info in result.solution["regions"][1:]:
+        assert info["net"].stopped_by in ("outlet", "domain of determinacy exhausted")
+
+
+@pytest.mark.parametrize("theta_w", [14.0, 14.4, 14.5, 14.8])
+def test_smooth_wall_corner_roots_are_found(theta_w):
+    # these roots lie within 5e-4 of s_wall of the edge where the shear root appears
+    th, phi = math.radians(theta_w), math.radians(30.0)
+    field = exact.free_surface_corner(th, phi, th, "discharge", -1.980755314585466)
+    # the line is a ray between the wall ray and a right angle from it, and meets both jump
+    # conditions with the top state (the corner field is exact: no resolution enters)
+    assert field.theta_wall < field.theta_line < field.theta_wall + 0.5 * math.pi
+    s, psi = field.s_psi(np.array([field.theta_line]))
+    r1, r2 = exact._corner_jumps(field.theta_line, s, psi, math.sin(phi), field.top_factor, field.psi_top)
+    assert abs(r1[0]) < 1e-9 and abs(r2[0]) < 1e-9
+    # s_wall varies smoothly with theta_w (1.488 at 14 deg, 1.462 at 14.8: -0.033 per degree)
+    assert field.s_wall == pytest.approx(1.48824 - 0.0329 * (theta_w - 14.0), abs=5e-4)
+
+
+def test_seed_steps_stay_within_the_cycle_ratio():
+    """The seed of a vertex whose line is nearly characteristic of the arriving family: the traces
+    of both families' characteristics from the seed points (on the line and on the boundary) have
+    log-steps of at most ln(Q)/n, where points uniform along the seed had a first step of (Q-1)/n."""
+    eps = math.radians(60.0)  # pi/4 + phi/2 at phi = 30
+    psi, gamma, n = 0.0, math.radians(0.7), 12
+    da = (math.cos(psi - eps), math.sin(psi - eps))
+    db = (math.cos(psi + eps), math.sin(psi + eps))
+    vertex = (0.0, 0.0)
+    # the line 0.7 deg off the alpha direction, the boundary along the bisector's normal side
+    d_line = (math.cos(psi - eps + gamma), math.sin(psi - eps + gamma))
+    down = (math.cos(psi + 0.3), math.sin(psi + 0.3))
+    b0 = (1e-6 * down[0], 1e-6 * down[1])
+    lam = 2e-6
+    d0 = (lam * d_line[0], lam * d_line[1])
+    t = hopper._seed_fractions(vertex, b0, d0, down, d_line, (da, db), n)
+    assert t[0] == 0.0 and t[-1] == 1.0 and np.all(np.diff(t) > 0)
+    points = np.array(b0)[None, :] + t[:, None] * (np.array(d0) - np.array(b0))[None, :]
+    traces = []
+    for ray in (d_line, down):
+        hits = []
+        for d in (da, db):
+            h = [granflow.physics.ray_line_parameter(vertex, ray, tuple(p), d, tol=1e-12) for p in points]
+            hits.append(np.array([math.inf if v is None else v for v in h]))
+        traces.append(hits)
+    line_trace = traces[0][0]  # alpha, nearly along the line, meets it far out
+    boundary_trace = traces[1][1]  # beta meets the boundary
+    q = (line_trace[0] / line_trace[-1]) * (boundary_trace[-1] / boundary_trace[0])
+    assert q > 20.0  # a nearly characteristic line: a large cycle ratio
+    for trace in (line_trace, boundary_trace):
+        steps = np.abs(np.diff(np.log(trace)))
+        assert np.max(steps) <= math.log(q) / n * (1.0 + 1e-6)
+    uniform_first = (line_trace[0] / line_trace[-1] - 1.0) / n
+    assert uniform_first > 3.0 * math.log(q) / n
