@@ -111,11 +111,7 @@ def test_vertical_equilibrium_converges():
         residuals.append([abs(checks.vertical_balance(result, f * x_top)) for f in (0.8, 0.5, 0.2)])
     coarse, fine = np.array(residuals)
     assert np.all(coarse < 1e-3)
-    # second order would be a factor 4.  At 0.8 x_top, in the regions below the top corner,
-    # the residual is below 1e-6 at both resolutions (+1.6e-7, -6.9e-7; -3.5e-7 at resolution
-    # 48), a hundredth of the others' and too small for an order: it crosses zero at 12.
-    assert np.all(fine[1:] < coarse[1:] / 2.5)
-    assert coarse[0] < 1e-6 and fine[0] < 1e-6
+    assert np.all(fine < coarse / 2.5)  # second order would be a factor 4
 
 
 @pytest.mark.parametrize("run", ["default_run", "filling_run"])

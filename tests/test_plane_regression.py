@@ -24,10 +24,12 @@ the outlet instead of the first (a wall or axis has a node every other generatio
 below left a strip beside it above the outlet uncovered: the radial top's 2963 nodes are 2975,
 its wall values the same to 1e-12, the outlet force, read on the longer net, 385.38125 -> 385.38005), and a vertex
 seed's points are spaced uniformly in the log of their characteristics' traces on the boundary
-and the line (``hopper._seed_fractions``) instead of uniformly along the seed.  Old and new,
-resolution 12 and 48: default wall_sigma_n_max 25137.24 / 25138.84 and 25153.21 / 25153.25
-(differences 6.4e-5 and 1.5e-6 relative, against 6e-4 between the resolutions), line ends
-2.5e-4 and 1.8e-5 apart; filling wall force 2.5e-5 and 1.5e-6 relative.
+and the line (``hopper._seed_fractions``; the top corner's seed keeps uniform points) instead
+of uniformly along the seed.  Old and new, resolution 12 and 48: default wall_sigma_n_max
+25137.24 / 25138.84 and 25153.21 / 25153.25 (differences 6.4e-5 and 1.5e-6 relative, against
+6e-4 between the resolutions), line ends 2.5e-4 and 1.8e-5 apart; filling wall_sigma_n_max
+25383.50 / 25385.32 and 25394.43 / 25394.76 (7.2e-5 and 1.3e-5, against 4.3e-4 between the
+resolutions), its first line's end unchanged.
 """
 
 import numpy as np
@@ -87,9 +89,9 @@ def test_radial_top_wedge_is_unchanged():
 def test_filling_wedge_is_unchanged():
     result = granflow.solve_hopper(resolution=12, state="filling", surcharge=1000.0)
     s = result.summary
-    assert s["nodes"] == 14079 and s["regions"] == 4
-    _close(s["wall_sigma_n_max"], 25383.34641893637)
-    _close(s["wall_force_normal"], 19761.042539609283)
-    _close(s["outlet_force"], 13474.438798769206)
-    _close(float(np.sum(result.field["p"])), 255704592.9887041)
-    np.testing.assert_allclose(s["discontinuities"][0]["end"], [0.906890004340957, 0.0], rtol=REL, atol=1e-14)
+    assert s["nodes"] == 14063 and s["regions"] == 4
+    _close(s["wall_sigma_n_max"], 25385.32194790394)
+    _close(s["wall_force_normal"], 19761.001828844943)
+    _close(s["outlet_force"], 13473.939186231866)
+    _close(float(np.sum(result.field["p"])), 255539165.76179302)
+    np.testing.assert_allclose(s["discontinuities"][0]["end"], [0.9069069250442469, 0.0], rtol=REL, atol=1e-14)

@@ -48,6 +48,11 @@ TRACE_REFINE = 8
 #: that angle, loses accuracy like its inverse (the march solves up to ``phi_w`` = 29.5 deg at phi =
 #: 30, theta_w = 23, 5.2 deg; at 29.9 deg, 2.3, its corner region folds).
 TRACE_GRAZING_DEG = 5.0
+#: The wall step of a fully rough wall region is at most this multiple of ``p- / (rho g)`` at its
+#: vertex (the length over which p doubles; see :func:`_rough_wall_region`) over ``resolution``:
+#: with the half-width alone a 1000 Pa surcharge at theta_w = 23.5 deg folded at resolution 12 and
+#: solved from 16.
+ROUGH_WALL_LOAD_LENGTH = 6.0
 #: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
 BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
 
@@ -514,6 +519,12 @@ def _rough_wall_region(law, hopper, vertex, plus, plus_state, plus_orientation, 
     rise = abs(chi_b[0] / chi_b[1])
     end_below = hopper.x_out / (1.0 + 2.0 * hopper.tan_w * rise)
     step = hopper.half_width(vertex, "wall") / n
+    if law.unit_weight > 0.0:
+        # p grows along the wall from the vertex's p- by rho g per metre (times a factor of order
+        # one, the alpha relation): where ROUGH_WALL_LOAD_LENGTH p- / (rho g) is shorter than the
+        # half-width (under a small surcharge, near the top corner: the structure of size
+        # q0 / (rho g)), that length is what the n wall steps resolve
+        step = min(step, ROUGH_WALL_LOAD_LENGTH * p_minus / law.unit_weight / n)
     row = Row(np.array([vertex[0]]), np.array([vertex[1]]), np.array([p_minus]), np.array([psi_w]), 0,
               np.zeros(1, dtype=np.int8), True, True)
     wall = CharacteristicBoundary(vertex, psi_w, step, end_below=end_below, name="wall")
@@ -669,7 +680,8 @@ def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, n
     # relative size near the corner is the distance over the corner's radius: 1e-3 at the seed.
     # Closer seeds lose the precision the line nodes need next to the singular corner.)
     r0 = (CORNER_SEED_DISTANCE if corner_field is not None else SEED_DISTANCE) * width
-    if corner_field is None and on == "wall" and vertex[0] == hopper.geo.x_top and law.unit_weight > 0.0:
+    top_corner = on == "wall" and vertex[0] == hopper.geo.x_top
+    if corner_field is None and top_corner and law.unit_weight > 0.0:
         # the surcharge dominates gravity only within q0/(rho g) of the corner
         r0 = min(r0, 1e-4 * q0 / law.unit_weight)
     if corner_field is not None:
@@ -689,7 +701,13 @@ def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, n
     if lam <= 0.0:
         raise NumericalError(f"cannot start {name}: the seed does not reach the line", name, vertex)
     d0 = (vertex[0] + lam * d_line[0], vertex[1] + lam * d_line[1])
-    t = _seed_fractions(vertex, b0, d0, down, d_line, (da, db), n)
+    if top_corner:
+        # the top corner's uniform state holds within q0 / (rho g) only (the seed is at 1e-4 of it),
+        # not over the many cycles of a self-similar vertex net: its points stay uniform (graded,
+        # the near-characteristic first line of the filling state just below its fan folded there)
+        t = np.linspace(0.0, 1.0, n + 1)
+    else:
+        t = _seed_fractions(vertex, b0, d0, down, d_line, (da, db), n)
     sx = b0[0] + t * (d0[0] - b0[0])
     sy = b0[1] + t * (d0[1] - b0[1])
     return sx, sy, np.full_like(sx, p_minus), np.full_like(sx, psi_b)
