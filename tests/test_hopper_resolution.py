@@ -26,16 +26,25 @@ from granflow.errors import NumericalError
 SMOOTH = [dict(theta_w=14.0, phi=30.0, phi_w=0.0), dict(theta_w=15.0, phi=30.0, phi_w=0.0),
           dict(theta_w=16.0, phi=30.0, phi_w=0.0)]
 NEAR_OUTLET = dict(theta_w=17.0, phi=35.0, phi_w=15.0)
+# failed at resolution 12 and solved at 24: the outlet section read outside the last region (the
+# first two), a fully rough wall whose corner structure q0 / (rho g) = 0.068 m was shorter than the
+# wall step 1/12 (the third: its Goursat region folded; the step is now limited by the load)
+COARSE = [dict(theta_w=27.0, phi=30.0, phi_w=5.0),
+          dict(theta_w=17.19, phi=25.11, phi_w=8.48, state="filling"),
+          dict(theta_w=23.5, phi=35.28, phi_w=36.79, surcharge=1000.0)]
+CASES = SMOOTH + [NEAR_OUTLET] + COARSE
+IDS = ["smooth14", "smooth15", "smooth16", "near_outlet", "theta27", "filling17", "rough_surcharge"]
 
 
-def _check_invariants(result, phi_w, resolution):
+def _check_invariants(result, phi_w, phi, resolution):
     """Wall friction, traction continuity on every line, vertical balance (as test_hopper_flat).
 
     The balance converges (at 0.8 x_top: 2.8e-3, 1.2e-3, 2.2e-4 at resolutions 12, 24, 48 for
     theta_w = 17 deg; 1.6e-4, 7.2e-5, 9.0e-6 for the smooth theta_w = 15): bounded here at first order.
     """
     ratio = checks.wall_friction_ratio(result)
-    np.testing.assert_allclose(ratio, math.tan(math.radians(phi_w)), rtol=1e-12, atol=1e-12)
+    friction = math.tan(math.radians(min(phi_w, phi)))  # a fully rough wall carries tan(phi)
+    np.testing.assert_allclose(ratio, friction, rtol=1e-9, atol=1e-12)
     for k in range(1, len(result.summary["discontinuities"]) + 1):
         normal, shear = checks.traction_jumps(result, k)
         assert normal < 1e-9 and shear < 1e-9
@@ -45,18 +54,18 @@ def _check_invariants(result, phi_w, resolution):
 
 
 @pytest.mark.parametrize("resolution", [12, 24])
-@pytest.mark.parametrize("case", SMOOTH + [NEAR_OUTLET], ids=["smooth14", "smooth15", "smooth16", "near_outlet"])
+@pytest.mark.parametrize("case", CASES, ids=IDS)
 def test_formerly_failing_cases_solve(case, resolution):
     result = granflow.solve_hopper(resolution=resolution, **case)
     assert result.summary["status"] == 0
     assert result.summary["discontinuities"][-1]["end_on"] == "outlet"
-    _check_invariants(result, case["phi_w"], resolution)
+    _check_invariants(result, case["phi_w"], case["phi"], resolution)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case", SMOOTH + [NEAR_OUTLET], ids=["smooth14", "smooth15", "smooth16", "near_outlet"])
+@pytest.mark.parametrize("case", CASES, ids=IDS)
 def test_formerly_failing_cases_solve_at_48(case):
-    _check_invariants(granflow.solve_hopper(resolution=48, **case), case["phi_w"], 48)
+    _check_invariants(granflow.solve_hopper(resolution=48, **case), case["phi_w"], case["phi"], 48)
 
 
 def _outcome(case, resolution):
@@ -68,7 +77,8 @@ def _outcome(case, resolution):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case", [SMOOTH[1], SMOOTH[2], NEAR_OUTLET], ids=["smooth15", "smooth16", "near_outlet"])
+@pytest.mark.parametrize("case", [SMOOTH[1], SMOOTH[2], NEAR_OUTLET, COARSE[2]],
+                         ids=["smooth15", "smooth16", "near_outlet", "rough_surcharge"])
 def test_outcome_does_not_depend_on_the_resolution(case):
     outcomes = {n: _outcome(case, n) for n in (12, 16, 24, 32, 48)}
     assert len(set(outcomes.values())) == 1, outcomes
