@@ -29,7 +29,10 @@ of uniformly along the seed.  Old and new, resolution 12 and 48: default wall_si
 25137.24 / 25138.84 and 25153.21 / 25153.25 (differences 6.4e-5 and 1.5e-6 relative, against
 6e-4 between the resolutions), line ends 2.5e-4 and 1.8e-5 apart; filling wall_sigma_n_max
 25383.50 / 25385.32 and 25394.43 / 25394.76 (7.2e-5 and 1.3e-5, against 4.3e-4 between the
-resolutions), its first line's end unchanged.
+resolutions), its first line's end unchanged.  A line reaching the outlet now passes through
+it (its node there is its end, as before) and goes on below, so that the region's net covers the
+outlet section up to the line: a few more nodes (default 32472 -> 32485), the other numbers
+moved by less than 1e-5 relative.
 """
 
 import numpy as np
@@ -48,13 +51,13 @@ def _close(value, expected):
 def test_default_flat_top_wedge_is_unchanged():
     result = granflow.solve_hopper(resolution=12)
     s = result.summary
-    assert s["nodes"] == 32472 and s["regions"] == 10
+    assert s["nodes"] == 32485 and s["regions"] == 10
     _close(s["wall_sigma_n_max"], 25138.839156036953)
     _close(s["wall_sigma_n_mean"], 12743.394904305102)
     _close(s["wall_force_normal"], 29352.807026710787)
     _close(s["wall_force_shear"], 5971.896084124428)
     _close(s["outlet_force"], 377.96724060974174)
-    _close(s["discharge_rate"], 0.20034835171750698)
+    _close(s["discharge_rate"], 0.20034828286707354)
     ends = [
         [1.9069113716173156, 0.0],
         [1.1765089087604599, 0.4993984028150589],
@@ -68,9 +71,9 @@ def test_default_flat_top_wedge_is_unchanged():
     ]
     got = np.array([d["end"] for d in s["discontinuities"]])
     np.testing.assert_allclose(got, ends, rtol=REL, atol=1e-14)
-    _close(float(np.sum(result.field["p"])), 191039195.77259287)
-    _close(float(np.sum(result.field["psi"])), 11942.020568543781)
-    _close(float(np.sum(result.field["u"])), -12516.148600784592)
+    _close(float(np.sum(result.field["p"])), 191072805.4803468)
+    _close(float(np.sum(result.field["psi"])), 11948.844150413313)
+    _close(float(np.sum(result.field["u"])), -12529.312643096873)
     # the balance residual is a small difference of large forces: compare it absolutely
     assert checks.vertical_balance(result, 1.0) == pytest.approx(0.000274343193477755, abs=1e-13)
 
@@ -89,9 +92,9 @@ def test_radial_top_wedge_is_unchanged():
 def test_filling_wedge_is_unchanged():
     result = granflow.solve_hopper(resolution=12, state="filling", surcharge=1000.0)
     s = result.summary
-    assert s["nodes"] == 14063 and s["regions"] == 4
+    assert s["nodes"] == 14065 and s["regions"] == 4
     _close(s["wall_sigma_n_max"], 25385.32194790394)
     _close(s["wall_force_normal"], 19761.001828844943)
     _close(s["outlet_force"], 13473.939186231866)
-    _close(float(np.sum(result.field["p"])), 255539165.76179302)
+    _close(float(np.sum(result.field["p"])), 255635711.8751818)
     np.testing.assert_allclose(s["discontinuities"][0]["end"], [0.9069069250442469, 0.0], rtol=REL, atol=1e-14)

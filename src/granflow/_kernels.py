@@ -660,7 +660,9 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
     first generation, last-on-boundary; characteristic: a point of it, psi, step, the level
     ``x`` below which it ends).  At most one
     discontinuity, whose first node is ``line_first`` (columns :data:`LINE_COLUMNS`), which may
-    end on the lines ``ends`` (point, direction), with its plus side read from the net
+    end on the lines ``ends`` (point, direction, and 1 for a level it passes through: a node is
+    solved on it and the line goes on; the first end it meets after that, or a node it cannot
+    compute, ends it at that level: ``line_end``), with its plus side read from the net
     ``plus_*``.  The march stops after the second consecutive row entirely below ``x = stop_below``
     (and, with a discontinuity, once the line has ended or passed below it).
 
@@ -687,6 +689,7 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
         lines[0] = line_first
         nlines = 1
     line_end = -1
+    passed = -1
     line_alpha = False
     simplex = -1
     n = fx.size
@@ -812,12 +815,17 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
                 if st == OK or hit >= 0:
                     if hit >= 0:
                         # the line ends between D and the new node: its last node is solved on
-                        # the boundary it meets, and the row loses this end from then on
-                        end[:] = ends[hit]
+                        # the boundary it meets, and the row loses this end from then on; through
+                        # a level it passes (the outlet) the node is solved on it and the line goes
+                        # on, so that the region's net covers that level up to the line
+                        end[:] = ends[hit, :4]
                         st, simplex = line_node(prm, alpha, sigma, prev, d[4], d[7], d[8], node, True, end,
                                                 plus_x, plus_y, plus_p, plus_psi, plus_tri, plus_nbr, simplex,
                                                 1e-12, 60, out)
-                        line_end = hit
+                        if ends[hit, 4] > 0.5:
+                            passed = hit
+                        else:
+                            line_end = hit
                 if st == OK:
                     zeta = out[4] + 0.5 * math.pi
                     up = type_margin(zeta, out[6], eps, plus_same_signs)
@@ -825,6 +833,11 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
                     out[9] = min(up, down)
                     if out[9] <= 0.0:
                         st = LINE_TYPE
+                if st != OK and passed >= 0 and hit != passed:
+                    # beyond the level it passed, a line that cannot go on ends there (its
+                    # continuation only extends the net below that level)
+                    line_end = passed
+                    continue
                 if st != OK:
                     return (st, m, side, out[0], out[1], stopped, X[:total], Y[:total], P[:total], S[:total],
                             K[:total], row_start[:rows + 1], row_n0[:rows], row_lon[:rows], row_ron[:rows],

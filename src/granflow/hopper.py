@@ -171,7 +171,8 @@ def _solve_velocity(problem: HopperProblem, solution: dict) -> None:
         line, region, upstream = info["line"], regions[k - 1], regions[k - 2]
         plus = TriangulatedField(upstream["net"], name=f"region {k - 1}", values=(upstream["u"], upstream["v"]))
         nodes = line.nodes
-        normals = [(math.cos(n["eta"]), math.sin(n["eta"])) for n in nodes]
+        # the region's line nodes include those beyond a line's end at the outlet (line.beyond)
+        normals = [(math.cos(n["eta"]), math.sin(n["eta"])) for n in nodes + line.beyond]
         on_left = region["left"].startswith("line")
         boundary_name = region["right"] if on_left else region["left"]
         w = np.asarray(hopper_lines[boundary_name][1])
@@ -202,13 +203,14 @@ def _solve_velocity(problem: HopperProblem, solution: dict) -> None:
         far = (net.x[far_node], net.y[far_node])
         info["normal_into_minus"] = (far[0] - nodes[0]["x"]) * n0[0] + (far[1] - nodes[0]["y"]) * n0[1] > 0.0
         first_plus = plus(nodes[0]["x"], nodes[0]["y"])
-        info["u_plus"] = np.array([first_plus[0]] + [p[0] for p in jump.plus_values])
-        info["v_plus"] = np.array([first_plus[1]] + [p[1] for p in jump.plus_values])
+        kept = len(nodes) - 1  # the line's own nodes after the first (not those beyond the outlet)
+        info["u_plus"] = np.array([first_plus[0]] + [p[0] for p in jump.plus_values[:kept]])
+        info["v_plus"] = np.array([first_plus[1]] + [p[1] for p in jump.plus_values[:kept]])
         flat = region["net"].flat()
         side = 1 if on_left else 2
         line_nodes = np.flatnonzero((flat["kind"] == side) & (flat["m"] > 0))
         first_node = np.flatnonzero(flat["m"] == 0)[0 if on_left else -1]
-        order = np.concatenate([[first_node], line_nodes])
+        order = np.concatenate([[first_node], line_nodes[:kept]])
         info["u_minus"], info["v_minus"] = region["u"][order], region["v"][order]
 
 
@@ -389,7 +391,8 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
                 left, right = line, boundary
                 orientation = data.orientation
             else:
-                line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}")
+                line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}",
+                                             through=("outlet",))
                 left, right = (line, boundary) if data.reversed else (boundary, line)
                 # the region ends below the outlet once its line has reached a boundary or the outlet
                 net = _march_line_region(law, data.orientation, data.row(True, True), left, right, hopper, name,
@@ -528,7 +531,7 @@ def _rough_wall_region(law, hopper, vertex, plus, plus_state, plus_orientation, 
     row = Row(np.array([vertex[0]]), np.array([vertex[1]]), np.array([p_minus]), np.array([psi_w]), 0,
               np.zeros(1, dtype=np.int8), True, True)
     wall = CharacteristicBoundary(vertex, psi_w, step, end_below=end_below, name="wall")
-    line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=line_name)
+    line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=line_name, through=("outlet",))
     net = _march_line_region(law, orientation, row, line, wall, hopper, name, line)
     return net, line, orientation, line, wall
 

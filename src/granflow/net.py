@@ -413,11 +413,12 @@ def march(law, orientation, first_row, left=None, right=None, stop_below=None, m
         first["chord_x"], first["chord_y"] = first["chord"]
         first["type_margin"] = math.nan
         line_first = np.array([first.get(c, 0.0) for c in _kernels.LINE_COLUMNS], dtype=float)
-        ends = np.array([[*point, *direction] for _, point, direction in line.ends], dtype=float).reshape(-1, 4)
+        ends = np.array([[*point, *direction, float(end in line.through)] for end, point, direction in line.ends],
+                        dtype=float).reshape(-1, 5)
         plus_arrays = (plus._px, plus._py, plus._v1, plus._v2, tri, nbr)
         plus_same = bool(line.plus_orientation[0] == line.plus_orientation[1])
     else:
-        line_first, ends = np.empty(0), np.empty((0, 4))
+        line_first, ends = np.empty(0), np.empty((0, 5))
         plus_arrays = (np.empty(0), np.empty(0), np.empty(0), np.empty(0), np.empty((0, 3), dtype=np.int32),
                        np.empty((0, 3), dtype=np.int32))
         plus_same = True
@@ -474,12 +475,21 @@ class DiscontinuityBoundary:
     plus_orientation : tuple
         Orientation of the upstream net, for the type check of each node.
     name : str
+    through : tuple of str
+        Names of ``ends`` the line passes through instead of ending there (the outlet section): a
+        node is solved on it and the line goes on, so that the region's net covers that level up
+        to the line (the characteristic from a line's end can run above it, leaving the level
+        beside the line's end outside the net); the line's nodes are kept up to that one, which
+        is its end (``end_on`` its name); those beyond it, the region's boundary nodes below
+        that level, are ``beyond``.
     """
 
-    def __init__(self, plus, first, ends, plus_orientation, name="line"):
+    def __init__(self, plus, first, ends, plus_orientation, name="line", through=()):
         self.plus = plus
         self.nodes = [dict(first)]
         self.ends = list(ends)
+        self.through = tuple(through)
+        self.beyond = []
         self.plus_orientation = plus_orientation
         self.name = name
         self.end_on = None
@@ -495,8 +505,20 @@ class DiscontinuityBoundary:
             self.nodes.append(node)
         if len(table) > 1:
             self.family = "alpha" if alpha else "beta"
-            self.min_margin = float(np.min(table[1:, columns.index("type_margin")]))
         self.end_on = self.ends[end][0] if end >= 0 else None
+        for name, point, direction in self.ends:
+            if name not in self.through:
+                continue
+            # the node solved on a level passed through (on it to round-off) ends the line there
+            on = [k for k, node in enumerate(self.nodes)
+                  if abs(direction[0] * (node["y"] - point[1]) - direction[1] * (node["x"] - point[0]))
+                  <= 1e-12 * max(1.0, abs(point[0]), abs(point[1]))]
+            if on:
+                self.beyond = self.nodes[on[0] + 1:]
+                del self.nodes[on[0] + 1:]
+                self.end_on = name
+        if len(self.nodes) > 1:
+            self.min_margin = float(min(node["type_margin"] for node in self.nodes[1:]))
 
     def arrays(self):
         """The line's nodes as arrays: ``x, y, eta, p_plus, psi_plus, p_minus, psi_minus``."""
