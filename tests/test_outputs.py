@@ -196,10 +196,12 @@ def test_load_round_trip_and_figures_of_a_loaded_result(folder, discharge):
     # a loaded result is read on the cells of field.vtu: close to the solver's own nets
     # (both piecewise linear on different triangles: differences of the net's interpolation error,
     # which shrink under refinement: largest psi difference 0.020, 0.0035, 0.0015 rad and p 1.7 %,
-    # 0.4 %, 0.15 % at resolutions 8, 16, 32, the median 1e-6 rad at 8)
+    # 0.4 %, 0.15 % at resolutions 8, 16, 32, the median 1e-6 rad at 8; u 3.2 % at 8, at
+    # (1.83, 0.106) m next to the first line's end on the axis: 2.9 % there before the vertex
+    # seeds were graded, issue 12)
     x, y, _ = checks.grid(discharge, 30)
     cells = export.CellInterpolator(again)
-    for names, tol in ((("p", "psi"), 0.03), (("u", "v"), 0.03)):
+    for names, tol in ((("p", "psi"), 0.03), (("u", "v"), 0.035)):
         solved = checks.sample(discharge, x, y, what="velocity" if names[0] == "u" else "stress")
         loaded = cells.sample(x, y, names)
         assert np.all(np.isfinite(loaded[0])) and np.all(np.isfinite(loaded[1]))
