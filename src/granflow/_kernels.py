@@ -833,9 +833,13 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
                     out[9] = min(up, down)
                     if out[9] <= 0.0:
                         st = LINE_TYPE
-                if st != OK and passed >= 0 and hit != passed:
-                    # beyond the level it passed, a line that cannot go on ends there (its
-                    # continuation only extends the net below that level)
+                beyond = passed >= 0 and hit != passed
+                if beyond and st == OK and locate(plus_x, plus_y, plus_tri, plus_nbr, out[0], out[1], simplex) == -1:
+                    st = OUTSIDE_NET  # (the Newton solve extrapolates from the triangle it started in)
+                if st != OK and beyond:
+                    # beyond the level it passed, a line that cannot go on (or would read the
+                    # upstream net far outside it) ends there: its continuation only extends the
+                    # region's net below that level
                     line_end = passed
                     continue
                 if st != OK:
