@@ -138,10 +138,11 @@ def test_benchmark_reports_its_figures():
 
 
 def test_region_that_cannot_be_built_exits_1_and_writes_nothing(tmp_path):
-    # A very steep hopper: its lines run within a degree or two of a characteristic, and the net
-    # of region 17 folds at this coarse resolution (CrossingCharacteristicsError).
-    out = run("hopper", "--theta-w", "5", "--phi-w", "25", "--resolution", "8", "--no-figures",
-              "--out", str(tmp_path / "x"))
+    # A steep hopper under a surcharge whose lines run close to a characteristic: a line node of
+    # region 10 does not converge (ConvergenceError).  (theta_w = 5, phi_w = 25 at resolution 8,
+    # the earlier example, solves since the vertex seeds are graded.)
+    out = run("hopper", "--theta-w", "11.92", "--phi", "40.39", "--phi-w", "9.78", "--surcharge", "1000",
+              "--resolution", "12", "--no-figures", "--out", str(tmp_path / "x"))
     assert out.returncode == 1
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "region" in lines[0] and "x=" in lines[0]
