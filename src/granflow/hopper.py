@@ -49,6 +49,11 @@ TRACE_REFINE = 8
 #: that angle, loses accuracy like its inverse (the march solves up to ``phi_w`` = 29.5 deg at phi =
 #: 30, theta_w = 23, 5.2 deg; at 29.9 deg, 2.3, its corner region folds).
 TRACE_GRAZING_DEG = 5.0
+#: The wall step of a fully rough wall region is at most this multiple of ``p- / (rho g)`` at its
+#: vertex (the length over which p doubles; see :func:`_rough_wall_region`) over ``resolution``:
+#: with the half-width alone a 1000 Pa surcharge at theta_w = 23.5 deg folded at resolution 12 and
+#: solved from 16.
+ROUGH_WALL_LOAD_LENGTH = 6.0
 #: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
 BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
 
@@ -169,7 +174,8 @@ def _solve_velocity(problem: HopperProblem, solution: dict) -> None:
         line, region, upstream = info["line"], regions[k - 1], regions[k - 2]
         plus = TriangulatedField(upstream["net"], name=f"region {k - 1}", values=(upstream["u"], upstream["v"]))
         nodes = line.nodes
-        normals = [(math.cos(n["eta"]), math.sin(n["eta"])) for n in nodes]
+        # the region's line nodes include those beyond a line's end at the outlet (line.beyond)
+        normals = [(math.cos(n["eta"]), math.sin(n["eta"])) for n in nodes + line.beyond]
         on_left = region["left"].startswith("line")
         boundary_name = region["right"] if on_left else region["left"]
         w = np.asarray(hopper_lines[boundary_name][1])
@@ -200,13 +206,14 @@ def _solve_velocity(problem: HopperProblem, solution: dict) -> None:
         far = (net.x[far_node], net.y[far_node])
         info["normal_into_minus"] = (far[0] - nodes[0]["x"]) * n0[0] + (far[1] - nodes[0]["y"]) * n0[1] > 0.0
         first_plus = plus(nodes[0]["x"], nodes[0]["y"])
-        info["u_plus"] = np.array([first_plus[0]] + [p[0] for p in jump.plus_values])
-        info["v_plus"] = np.array([first_plus[1]] + [p[1] for p in jump.plus_values])
+        kept = len(nodes) - 1  # the line's own nodes after the first (not those beyond the outlet)
+        info["u_plus"] = np.array([first_plus[0]] + [p[0] for p in jump.plus_values[:kept]])
+        info["v_plus"] = np.array([first_plus[1]] + [p[1] for p in jump.plus_values[:kept]])
         flat = region["net"].flat()
         side = 1 if on_left else 2
         line_nodes = np.flatnonzero((flat["kind"] == side) & (flat["m"] > 0))
         first_node = np.flatnonzero(flat["m"] == 0)[0 if on_left else -1]
-        order = np.concatenate([[first_node], line_nodes])
+        order = np.concatenate([[first_node], line_nodes[:kept]])
         info["u_minus"], info["v_minus"] = region["u"][order], region["v"][order]
 
 
@@ -394,7 +401,8 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
                 left, right = line, boundary
                 orientation = data.orientation
             else:
-                line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}")
+                line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}",
+                                             through=("outlet",))
                 left, right = (line, boundary) if data.reversed else (boundary, line)
                 # the region ends below the outlet once its line has reached a boundary or the outlet
                 # a fully rough cone under a free surface folds in the corner field's envelope layer
@@ -585,10 +593,16 @@ def _rough_wall_region(law, hopper, vertex, plus, plus_state, plus_orientation, 
     rise = abs(chi_b[0] / chi_b[1])
     end_below = hopper.x_out / (1.0 + 2.0 * hopper.tan_w * rise)
     step = hopper.half_width(vertex, "wall") / n
+    if law.unit_weight > 0.0:
+        # p grows along the wall from the vertex's p- by rho g per metre (times a factor of order
+        # one, the alpha relation): where ROUGH_WALL_LOAD_LENGTH p- / (rho g) is shorter than the
+        # half-width (under a small surcharge, near the top corner: the structure of size
+        # q0 / (rho g)), that length is what the n wall steps resolve
+        step = min(step, ROUGH_WALL_LOAD_LENGTH * p_minus / law.unit_weight / n)
     row = Row(np.array([vertex[0]]), np.array([vertex[1]]), np.array([p_minus]), np.array([psi_w]), 0,
               np.zeros(1, dtype=np.int8), True, True)
     wall = CharacteristicBoundary(vertex, psi_w, step, end_below=end_below, name="wall")
-    line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=line_name)
+    line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=line_name, through=("outlet",))
     net = _march_line_region(law, orientation, row, line, wall, hopper, name, line)
     return net, line, orientation, line, wall
 
@@ -742,7 +756,8 @@ def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, n
     # relative size near the corner is the distance over the corner's radius: 1e-3 at the seed.
     # Closer seeds lose the precision the line nodes need next to the singular corner.)
     r0 = (CORNER_SEED_DISTANCE if corner_field is not None else SEED_DISTANCE) * width
-    if corner_field is None and on == "wall" and vertex[0] == hopper.geo.x_top and law.unit_weight > 0.0:
+    top_corner = on == "wall" and vertex[0] == hopper.geo.x_top
+    if corner_field is None and top_corner and law.unit_weight > 0.0:
         # the surcharge dominates gravity only within q0/(rho g) of the corner
         r0 = min(r0, 1e-4 * q0 / law.unit_weight)
     if corner_field is not None:
@@ -762,10 +777,49 @@ def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, n
     if lam <= 0.0:
         raise NumericalError(f"cannot start {name}: the seed does not reach the line", name, vertex)
     d0 = (vertex[0] + lam * d_line[0], vertex[1] + lam * d_line[1])
-    t = np.linspace(0.0, 1.0, n + 1)
+    if top_corner:
+        # the top corner's uniform state holds within q0 / (rho g) only (the seed is at 1e-4 of it),
+        # not over the many cycles of a self-similar vertex net: its points stay uniform (graded,
+        # the near-characteristic first line of the filling state just below its fan folded there)
+        t = np.linspace(0.0, 1.0, n + 1)
+    else:
+        t = _seed_fractions(vertex, b0, d0, down, d_line, (da, db), n)
     sx = b0[0] + t * (d0[0] - b0[0])
     sy = b0[1] + t * (d0[1] - b0[1])
     return sx, sy, np.full_like(sx, p_minus), np.full_like(sx, psi_b)
+
+
+def _seed_fractions(vertex, b0, d0, down, d_line, directions, n):
+    """Fractions ``t`` (0 at the boundary end ``b0``, 1 at the line end ``d0``) of a vertex seed's points.
+
+    In the uniform vertex state the net is self-similar about the vertex: the characteristics of
+    one family from the seed meet the line at distances ``L(t)`` from the vertex, from ``L0`` (from
+    ``b0``) down to ``l0 = |d0|``; those of the other family meet the boundary at ``B(t)``, from
+    ``r0 = |b0|`` up to ``B1``; their reflections tile the line and the boundary with copies scaled
+    by ``Q = (L0/l0)(B1/r0)`` per cycle.  Both traces are affine in ``t``: points uniform in ``t``
+    put one step of ``(L0/l0 - 1)/n`` (relative) at the start of each cycle, which is large where
+    the line is nearly characteristic of the family arriving at it (``Q`` ~ 1/angle: at
+    ``theta_w = 15`` deg, ``phi_w = 0``, the line's steps jumped sevenfold once the seed's
+    characteristics were used up, and the next node was beyond the wall).  Points uniform in
+    ``ln B(t) - ln L(t)`` keep every step of both traces within the factor ``Q**(1/n)``; for an
+    ordinary vertex (``Q`` of a few) they are close to uniform.
+    """
+    ratios = []
+    for on_line in (True, False):
+        # a family meeting the line from b0 (beyond d0), or the boundary from d0 (beyond b0)
+        start, ray, own = (b0, d_line, d0) if on_line else (d0, down, b0)
+        own_distance = math.hypot(own[0] - vertex[0], own[1] - vertex[1])
+        hits = [ray_line_parameter(vertex, ray, start, d, tol=1e-12) for d in directions]
+        hits = [h for h in hits if h is not None and h > own_distance]
+        if len(hits) != 1:
+            return np.linspace(0.0, 1.0, n + 1)  # not the two-sided vertex net: uniform points
+        ratios.append(hits[0] / own_distance)
+    ratio_line, ratio_boundary = ratios
+    t = np.linspace(0.0, 1.0, 64 * n + 1)
+    f = np.log1p(t * (ratio_boundary - 1.0)) - np.log1p((1.0 - t) * (ratio_line - 1.0))
+    out = np.interp(np.linspace(f[0], f[-1], n + 1), f, t)
+    out[0], out[-1] = 0.0, 1.0
+    return out
 
 
 def _first_line_node(plus, x, y, psi_minus, eta_vertex, d_line, phi):
