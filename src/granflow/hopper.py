@@ -54,6 +54,9 @@ TRACE_GRAZING_DEG = 5.0
 #: with the half-width alone a 1000 Pa surcharge at theta_w = 23.5 deg folded at resolution 12 and
 #: solved from 16.
 ROUGH_WALL_LOAD_LENGTH = 6.0
+#: A line reaching the axis within this many degrees of the axis ``psi`` starts no new line: the
+#: region below continues across the characteristic from the vertex (:func:`_weak_vertex_region`).
+WEAK_JUMP_DEG = 0.1
 #: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
 BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
 
@@ -352,6 +355,14 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         inside = hopper.inside(vertex, on)
         psi_b = boundary_psi[on]
         kind, _ = corner_transition(plus_state[1], psi_b, hopper.downstream(on), inside, law.phi, plus_orientation)
+        if on == "axis" and abs(psi_b - plus_state[1]) < math.radians(WEAK_JUMP_DEG):
+            # a weak jump or fan: the region continues across the characteristic from the vertex
+            weak = _weak_vertex_region(law, hopper, plus_net, regions[-1], vertex, plus_state, psi_b,
+                                       boundaries, n, name)
+            if weak is not None:
+                plus_net.release()
+                regions.append(weak)
+                break
         if kind == "fan":
             raise NumericalError(f"the boundary data at the vertex of {name} demand a centred fan, "
                                  "which the hopper orchestration does not build", name, vertex)
@@ -427,6 +438,82 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         raise NumericalError(f"more than {MAX_REGIONS} regions before the outlet", f"region {MAX_REGIONS + 1}")
     return {"law": law, "regions": regions, "lines": lines, "wall_psi": boundary_psi["wall"],
             "wall_vertex_states": wall_vertex_states}
+
+
+def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, psi_b, boundaries, n, name):
+    """The region below an axis vertex whose two states differ by a weak jump, without a line.
+
+    Where a line reaches the axis with ``psi`` within :data:`WEAK_JUMP_DEG` of the axis value,
+    the line the vertex would start is within half the jump of the characteristic of the upstream
+    net from the vertex (the edge of that net), and its minus-side characteristics meet it at that
+    angle: its nodes amplify errors like the inverse of the jump, and the march failed at every
+    resolution for jumps of 0.002 to 0.06 degrees.  The jump conditions of a weak line agree with
+    the characteristic relation across it to second order in the jump (``p-/p+ = exp(-+2 tan(phi)
+    Delta)``), so the line is replaced by that characteristic: the region is the Goursat problem
+    on it (the upstream edge nodes, one a generation, then the boundary the edge reaches) and the
+    axis, from the vertex node, where the jump (or weak fan) is taken in one step of the net.
+
+    Returns the region's dict, or None if the upstream net does not end on a characteristic
+    from the vertex (then the line is built as usual).
+    """
+    from .net import ChainBoundary, PrescribedBoundary
+
+    side = "right" if plus_info["right"].startswith("line") else "left"
+    if not plus_info[side].startswith("line"):
+        return None
+    other = plus_info["left" if side == "right" else "right"]
+    end = -1 if side == "right" else 0
+    rows = plus_net.rows
+    tol = 1e-9 * hopper.half_width(vertex, "axis")
+    start = next((m for m, r in enumerate(rows)
+                  if len(r) and math.hypot(r.x[end] - vertex[0], r.y[end] - vertex[1]) <= tol), None)
+    if start is None:
+        return None
+    edge, on_other = [], False
+    for r in rows[start + 1:]:
+        edge.append(r.node(end if len(r) else 0))
+        if r.kind[end] != 0:  # the edge has reached the upstream net's other boundary
+            on_other = True
+            break
+    if len(edge) < 2:
+        return None
+    ex, ey, ep, epsi = _resample_edge(vertex, plus_state, edge, hopper.half_width(vertex, "axis") / n)
+    # the edge of a right end is a beta line, crossed by the alpha family (and vice versa):
+    # its relation dp = -+2 p tan(phi) dpsi gives the vertex pressure on the axis
+    sign = 1.0 if side == "right" else -1.0
+    p_vertex = plus_state[0] * math.exp(-sign * 2.0 * law.tan_phi * (psi_b - plus_state[1]))
+    prescribed = PrescribedBoundary(ex, ey, ep, epsi, last_on_boundary=on_other, name="weak characteristic")
+    after = boundaries.get(other) if on_other else None
+    chain = ChainBoundary([(prescribed, prescribed.m_end), (after, None)])
+    axis = boundaries["axis"]
+    left, right = (chain, axis) if side == "right" else (axis, chain)
+    row = Row(np.array([vertex[0]]), np.array([vertex[1]]), np.array([p_vertex]), np.array([psi_b]), 0,
+              np.zeros(1, dtype=np.int8), True, True)
+    net = march(law, plus_net.orientation, row, left=left, right=right, stop_below=hopper.x_out,
+                max_generations=MAX_GENERATIONS, name=name)
+    # the edge's nodes belong to the upstream net (its last one, on the other boundary, as well)
+    flat = net.flat()
+    net.kind[(flat["kind"] == (1 if side == "right" else 2)) & (flat["m"] >= 1) & (flat["m"] <= len(edge))] = 0
+    return {"net": net, "left": other if side == "left" else "axis", "right": "axis" if side == "left" else other,
+            "orientation": plus_net.orientation, "weak_vertex": {"x": vertex[0], "y": vertex[1],
+                                                                  "jump": psi_b - plus_state[1]}}
+
+
+def _resample_edge(vertex, plus_state, edge, step):
+    """Points of the upstream edge ``edge`` (nodes ``(x, y, p, psi)`` from the vertex) at equal arc
+    lengths of about ``step``, interpolated linearly between its nodes (the last one kept).
+
+    The edge's nodes crowd at the vertex (the upstream net's line ended there, its steps
+    shrinking in its self-similar vertex net) and are few beyond: as Goursat data they gave the
+    region below one node a generation in that crowd and cells of a third of the width beyond
+    it, where its net folded (theta_w = 17.08, phi = 22.58, phi_w = 16.73, 1000 Pa).
+    """
+    x, y, p, psi = (np.array([v] + [node[k] for node in edge]) for k, v in
+                    enumerate((vertex[0], vertex[1], plus_state[0], plus_state[1])))
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
+    count = max(2, math.ceil(s[-1] / step))
+    at = np.linspace(0.0, s[-1], count + 1)[1:]
+    return tuple(np.interp(at, s, v) for v in (x, y, p, psi))
 
 
 def _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n):
