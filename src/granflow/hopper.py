@@ -361,7 +361,9 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
                                        boundaries, n, name)
             if weak is not None:
                 plus_net.release()
-                regions.append(weak)
+                regions.append(weak[0])
+                lines.append({"line": weak[1], "start_on": on, "vertex": vertex,
+                              "weak_jump": psi_b - plus_state[1]})
                 break
         if kind == "fan":
             raise NumericalError(f"the boundary data at the vertex of {name} demand a centred fan, "
@@ -453,8 +455,10 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     on it (the upstream edge nodes, one a generation, then the boundary the edge reaches) and the
     axis, from the vertex node, where the jump (or weak fan) is taken in one step of the net.
 
-    Returns the region's dict, or None if the upstream net does not end on a characteristic
-    from the vertex (then the line is built as usual).
+    Returns ``(region, line)``: the region's dict and the characteristic as a line (a
+    :class:`~granflow.net.DiscontinuityBoundary` whose nodes after the vertex have equal states
+    on both sides), or None if the upstream net does not end on a characteristic from the
+    vertex (then the line is built as usual).
     """
     from .net import ChainBoundary, PrescribedBoundary
 
@@ -494,9 +498,23 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     # the edge's nodes belong to the upstream net (its last one, on the other boundary, as well)
     flat = net.flat()
     net.kind[(flat["kind"] == (1 if side == "right" else 2)) & (flat["m"] >= 1) & (flat["m"] <= len(edge))] = 0
-    return {"net": net, "left": other if side == "left" else "axis", "right": "axis" if side == "left" else other,
-            "orientation": plus_net.orientation, "weak_vertex": {"x": vertex[0], "y": vertex[1],
-                                                                  "jump": psi_b - plus_state[1]}}
+    region = {"net": net, "left": other if side == "right" else "axis", "right": "axis" if side == "right" else other,
+              "orientation": plus_net.orientation}
+    # the characteristic as the weak line: its vertex node carries the jump (the characteristic
+    # relation's, equal to the jump conditions' to second order), its other nodes none
+    family = "beta" if side == "right" else "alpha"
+    chord = (ex[0] - vertex[0], ey[0] - vertex[1])
+    eta = math.atan2(chord[1], chord[0]) + 0.5 * math.pi
+    first = {"x": vertex[0], "y": vertex[1], "p_plus": plus_state[0], "psi_plus": plus_state[1],
+             "p_minus": p_vertex, "psi_minus": psi_b, "eta": eta, "chord": chord, "type_margin": math.nan}
+    line = DiscontinuityBoundary(None, first, [], plus_net.orientation, name=f"line {int(name.split()[-1]) - 1}")
+    for k in range(len(ex)):
+        d = (ex[k] - (ex[k - 1] if k else vertex[0]), ey[k] - (ey[k - 1] if k else vertex[1]))
+        line.nodes.append({"x": ex[k], "y": ey[k], "p_plus": ep[k], "psi_plus": epsi[k], "p_minus": ep[k],
+                           "psi_minus": epsi[k], "eta": math.atan2(d[1], d[0]) + 0.5 * math.pi, "chord": d,
+                           "type_margin": 0.0})
+    line.family, line.end_on, line.min_margin = family, (other if on_other else None), 0.0
+    return region, line
 
 
 def _resample_edge(vertex, plus_state, edge, step):
@@ -1061,6 +1079,8 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             "min_type_margin_deg": float(np.degrees(np.min(margins))),
             **velocity_items,
         })
+        if "weak_jump" in info:  # a weak jump taken as the characteristic (_weak_vertex_region)
+            discontinuities[-1]["weak_jump_deg"] = math.degrees(info["weak_jump"])
     for item, info in zip(discontinuities, solution.get("lines", [])):
         item["start"] = [float(info["vertex"][0]), float(info["vertex"][1])]
     forces = _wall_forces(wall, geo.conical)
