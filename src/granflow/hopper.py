@@ -18,13 +18,14 @@ import numpy as np
 
 from . import exact
 from ._version import __version__
-from .errors import CharacteristicCurveError, NumericalError, ParameterError
+from .errors import CharacteristicCurveError, CrossingCharacteristicsError, NumericalError, ParameterError
 from .corner_net import corner_region_net
 from .interpolate import TriangulatedField
 from .velocity import SlipBoundary
 from .net import CauchyData, CharacteristicBoundary, DiscontinuityBoundary, LineBoundary, Row, march
 from .physics import (CoulombLaw, axis_psi, corner_transition, downstream_direction, nearest_uniform_jump,
-                      normalise_state, ray_line_parameter, type_margin, vertex_jump, wall_psi, wall_tractions)
+                      normalise_state, ray_line_parameter, reduce_eta, type_margin, vertex_jump, wall_psi,
+                      wall_tractions)
 from .limits import check_memory
 from .problem import HopperProblem
 from .results import HopperResult
@@ -55,7 +56,13 @@ TRACE_GRAZING_DEG = 5.0
 #: solved from 16.
 ROUGH_WALL_LOAD_LENGTH = 6.0
 #: A line reaching the axis within this many degrees of the axis ``psi`` starts no new line: the
-#: region below continues across the characteristic from the vertex (:func:`_weak_vertex_region`).
+#: region below continues across the characteristic from the vertex (:func:`_weak_vertex_region`),
+#: unless that region's net folds.  Replacing the line changes the states by O(jump^3) and moves
+#: the jump by O(jump) in angle (1e-6 of the wall pressure at 0.1 deg, far below the
+#: discretisation error), but the net takes a compressive jump ``Delta`` in one cell of width
+#: ``h``, whose characteristics converge and cross after about ``h / Delta``: the bound keeps that
+#: beyond the region up to resolution 96 (0.155 deg at theta_w = 11.57, phi = 22.18, phi_w = 10.18,
+#: 1000 Pa solved at 12 and 24 and folded at 48 and 96; 0.058 deg solves at 96).
 WEAK_JUMP_DEG = 0.1
 #: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
 BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
@@ -452,13 +459,16 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     resolution for jumps of 0.002 to 0.06 degrees.  The jump conditions of a weak line agree with
     the characteristic relation across it to second order in the jump (``p-/p+ = exp(-+2 tan(phi)
     Delta)``), so the line is replaced by that characteristic: the region is the Goursat problem
-    on it (the upstream edge nodes, one a generation, then the boundary the edge reaches) and the
-    axis, from the vertex node, where the jump (or weak fan) is taken in one step of the net.
+    on it (the upstream edge, resampled at the region's step, one point a generation, then the
+    boundary the edge reaches) and the axis, from the vertex node, where the jump (or a weak fan)
+    is taken in one step of the net.  (Both wall pressures and the vertical balance converge
+    with the resolution; the traction mismatch at the vertex node is of the order of the jump
+    squared.)
 
     Returns ``(region, line)``: the region's dict and the characteristic as a line (a
     :class:`~granflow.net.DiscontinuityBoundary` whose nodes after the vertex have equal states
     on both sides), or None if the upstream net does not end on a characteristic from the
-    vertex (then the line is built as usual).
+    vertex or the region's net folds (then the line is built as usual).
     """
     from .net import ChainBoundary, PrescribedBoundary
 
@@ -493,8 +503,14 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     left, right = (chain, axis) if side == "right" else (axis, chain)
     row = Row(np.array([vertex[0]]), np.array([vertex[1]]), np.array([p_vertex]), np.array([psi_b]), 0,
               np.zeros(1, dtype=np.int8), True, True)
-    net = march(law, plus_net.orientation, row, left=left, right=right, stop_below=hopper.x_out,
-                max_generations=MAX_GENERATIONS, name=name)
+    try:
+        net = march(law, plus_net.orientation, row, left=left, right=right, stop_below=hopper.x_out,
+                    max_generations=MAX_GENERATIONS, name=name)
+    except CrossingCharacteristicsError:
+        # the compression the characteristic carries steepens downstream into a line of finite
+        # strength (theta_w = 10.89, phi = 39.19, phi_w = 22.01: a 0.097 deg jump whose net folds
+        # near the apex): not a weak line; the line is built as usual
+        return None
     # the edge's nodes belong to the upstream net (its last one, on the other boundary, as well)
     flat = net.flat()
     net.kind[(flat["kind"] == (1 if side == "right" else 2)) & (flat["m"] >= 1) & (flat["m"] <= len(edge))] = 0
@@ -504,7 +520,9 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     # relation's, equal to the jump conditions' to second order), its other nodes none
     family = "beta" if side == "right" else "alpha"
     chord = (ex[0] - vertex[0], ey[0] - vertex[1])
-    eta = math.atan2(chord[1], chord[0]) + 0.5 * math.pi
+    # the vertex node on the normal of the jump conditions' root nearest the characteristic
+    eta, _, _ = nearest_uniform_jump(plus_state[0], plus_state[1], psi_b, law.phi,
+                                     reduce_eta(math.atan2(chord[1], chord[0]) + 0.5 * math.pi))
     first = {"x": vertex[0], "y": vertex[1], "p_plus": plus_state[0], "psi_plus": plus_state[1],
              "p_minus": p_vertex, "psi_minus": psi_b, "eta": eta, "chord": chord, "type_margin": math.nan}
     line = DiscontinuityBoundary(None, first, [], plus_net.orientation, name=f"line {int(name.split()[-1]) - 1}")

@@ -1,0 +1,81 @@
+"""Weak stress discontinuities reflected from the axis in the filling state (issue 12, section 3).
+
+In the filling state the first line can reach the axis within a fraction of a degree of the
+axis value ``psi = 90 deg``: the line the axis vertex would start is within half that jump of a
+characteristic, its nodes amplify errors like the inverse of the jump and its march failed at
+every resolution.  A weak jump is replaced by the characteristic from the vertex (the edge of
+the upstream net), across which the region below continues (``hopper._weak_vertex_region``).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import granflow
+from granflow import checks
+from granflow.physics import uniform_jump
+
+#: (inputs, converged jump at the axis vertex, degrees); both failed at every resolution (the
+#: first one at generation 18 of its axis line at resolution 12)
+REPRODUCERS = [
+    (dict(theta_w=14.45, phi=35.4, phi_w=27.54, state="filling"), -0.0017),
+    (dict(theta_w=17.08, phi=22.58, phi_w=16.73, surcharge=1000.0, state="filling"), -0.058),
+]
+
+
+@pytest.mark.parametrize("phi_deg", [22.0, 35.0])
+def test_weak_jump_agrees_with_the_characteristic_relation_to_third_order(phi_deg):
+    """The jump conditions' pressure ratio of a weak line (the root whose ratio is near
+    ``exp(2 tan(phi) Delta)``) differs from the characteristic relation across it by O(Delta^3),
+    as a weak shock's Riemann invariant: replacing the line by the characteristic changes the
+    states by far less than the jump itself."""
+    phi = math.radians(phi_deg)
+    scaled = []
+    for delta in (1e-2, 1e-3, 1e-4):
+        relation = math.exp(2.0 * math.tan(phi) * delta)
+        ratio = min((r for _, r in uniform_jump(1.0, 0.5 * math.pi + delta, 0.5 * math.pi, phi)),
+                    key=lambda r: abs(r - relation))
+        scaled.append(abs(ratio - relation) / delta ** 3)
+    assert max(scaled) < 1.0
+    assert scaled[0] > 0.01  # the third-order term exists: the comparison can fail
+
+
+def _weak_line(result):
+    weak = [d for d in result.summary["discontinuities"] if "weak_jump_deg" in d]
+    assert len(weak) == 1 and weak[0]["start_on"] == "axis"
+    return weak[0]
+
+
+@pytest.mark.parametrize("inputs, jump", REPRODUCERS)
+def test_weak_axis_reflection_solves_with_the_invariants(inputs, jump):
+    """Each reproducer solves at 12 and 24: the wall is at its friction, every real line carries
+    the traction across it to round-off and the weak one to the order of its jump squared, and
+    the vertical balance is small and falls with the resolution."""
+    residual, jumps = {}, {}
+    for resolution in (12, 24):
+        result = granflow.solve_hopper(resolution=resolution, **inputs)
+        weak = _weak_line(result)
+        jumps[resolution] = weak["weak_jump_deg"]
+        np.testing.assert_allclose(checks.wall_friction_ratio(result), math.tan(math.radians(inputs["phi_w"])),
+                                   rtol=1e-9)
+        delta = math.radians(abs(weak["weak_jump_deg"]))
+        for d in result.summary["discontinuities"]:
+            mismatch = max(checks.traction_jumps(result, d["k"]))
+            assert mismatch < (10.0 * delta ** 2 if d is weak or d["k"] == weak["k"] else 1e-10), d["k"]
+        x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
+        residual[resolution] = max(abs(checks.vertical_balance(result, x_out + f * (x_top - x_out)))
+                                   for f in (0.8, 0.5, 0.2))
+    assert residual[24] < residual[12] < 1e-3
+    # the vertex jump is a converged quantity of one sign (the compressive one), not round-off
+    for value in jumps.values():
+        assert value == pytest.approx(jump, rel=0.5)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("inputs, jump", REPRODUCERS)
+def test_weak_axis_reflection_solves_at_48(inputs, jump):
+    result = granflow.solve_hopper(resolution=48, **inputs)
+    assert _weak_line(result)["weak_jump_deg"] == pytest.approx(jump, rel=0.1)
+    np.testing.assert_allclose(checks.wall_friction_ratio(result), math.tan(math.radians(inputs["phi_w"])),
+                               rtol=1e-9)
