@@ -362,8 +362,11 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         inside = hopper.inside(vertex, on)
         psi_b = boundary_psi[on]
         kind, _ = corner_transition(plus_state[1], psi_b, hopper.downstream(on), inside, law.phi, plus_orientation)
-        if on == "axis" and abs(psi_b - plus_state[1]) < math.radians(WEAK_JUMP_DEG):
-            # a weak jump or fan: the region continues across the characteristic from the vertex
+        # a weak jump or fan: the region continues across the characteristic from the vertex
+        # (a filling wedge only: the discharge velocity march knows no such boundary, and the
+        # cone's axis vertex is untried)
+        if (on == "axis" and normalise_state(state) == "active" and not law.axisymmetric
+                and abs(psi_b - plus_state[1]) < math.radians(WEAK_JUMP_DEG)):
             weak = _weak_vertex_region(law, hopper, plus_net, regions[-1], vertex, plus_state, psi_b,
                                        boundaries, n, name)
             if weak is not None:
