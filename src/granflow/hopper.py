@@ -18,13 +18,14 @@ import numpy as np
 
 from . import exact
 from ._version import __version__
-from .errors import CharacteristicCurveError, NumericalError, ParameterError
+from .errors import CharacteristicCurveError, CrossingCharacteristicsError, NumericalError, ParameterError
 from .corner_net import corner_region_net
 from .interpolate import TriangulatedField
 from .velocity import SlipBoundary
 from .net import CauchyData, CharacteristicBoundary, DiscontinuityBoundary, LineBoundary, Row, march
 from .physics import (CoulombLaw, axis_psi, corner_transition, downstream_direction, nearest_uniform_jump,
-                      normalise_state, ray_line_parameter, type_margin, vertex_jump, wall_psi, wall_tractions)
+                      normalise_state, ray_line_parameter, reduce_eta, type_margin, vertex_jump, wall_psi,
+                      wall_tractions)
 from .limits import check_memory
 from .problem import HopperProblem
 from .results import HopperResult
@@ -54,6 +55,15 @@ TRACE_GRAZING_DEG = 5.0
 #: with the half-width alone a 1000 Pa surcharge at theta_w = 23.5 deg folded at resolution 12 and
 #: solved from 16.
 ROUGH_WALL_LOAD_LENGTH = 6.0
+#: A line reaching the axis within this many degrees of the axis ``psi`` starts no new line: the
+#: region below continues across the characteristic from the vertex (:func:`_weak_vertex_region`),
+#: unless that region's net folds.  Replacing the line changes the states by O(jump^3) and moves
+#: the jump by O(jump) in angle (1e-6 of the wall pressure at 0.1 deg, far below the
+#: discretisation error), but the net takes a compressive jump ``Delta`` in one cell of width
+#: ``h``, whose characteristics converge and cross after about ``h / Delta``: the bound keeps that
+#: beyond the region up to resolution 96 (0.155 deg at theta_w = 11.57, phi = 22.18, phi_w = 10.18,
+#: 1000 Pa solved at 12 and 24 and folded at 48 and 96; 0.058 deg solves at 96).
+WEAK_JUMP_DEG = 0.1
 #: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
 BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
 
@@ -352,6 +362,19 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         inside = hopper.inside(vertex, on)
         psi_b = boundary_psi[on]
         kind, _ = corner_transition(plus_state[1], psi_b, hopper.downstream(on), inside, law.phi, plus_orientation)
+        # a weak jump or fan: the region continues across the characteristic from the vertex
+        # (a filling wedge only: the discharge velocity march knows no such boundary, and the
+        # cone's axis vertex is untried)
+        if (on == "axis" and normalise_state(state) == "active" and not law.axisymmetric
+                and abs(psi_b - plus_state[1]) < math.radians(WEAK_JUMP_DEG)):
+            weak = _weak_vertex_region(law, hopper, plus_net, regions[-1], vertex, plus_state, psi_b,
+                                       boundaries, n, name)
+            if weak is not None:
+                plus_net.release()
+                regions.append(weak[0])
+                lines.append({"line": weak[1], "start_on": on, "vertex": vertex,
+                              "weak_jump": psi_b - plus_state[1]})
+                break
         if kind == "fan":
             raise NumericalError(f"the boundary data at the vertex of {name} demand a centred fan, "
                                  "which the hopper orchestration does not build", name, vertex)
@@ -427,6 +450,109 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         raise NumericalError(f"more than {MAX_REGIONS} regions before the outlet", f"region {MAX_REGIONS + 1}")
     return {"law": law, "regions": regions, "lines": lines, "wall_psi": boundary_psi["wall"],
             "wall_vertex_states": wall_vertex_states}
+
+
+def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, psi_b, boundaries, n, name):
+    """The region below an axis vertex whose two states differ by a weak jump, without a line.
+
+    Where a line reaches the axis with ``psi`` within :data:`WEAK_JUMP_DEG` of the axis value,
+    the line the vertex would start is within half the jump of the characteristic of the upstream
+    net from the vertex (the edge of that net), and its minus-side characteristics meet it at that
+    angle: its nodes amplify errors like the inverse of the jump, and the march failed at every
+    resolution for jumps of 0.002 to 0.06 degrees.  The jump conditions of a weak line agree with
+    the characteristic relation across it to second order in the jump (``p-/p+ = exp(-+2 tan(phi)
+    Delta)``), so the line is replaced by that characteristic: the region is the Goursat problem
+    on it (the upstream edge, resampled at the region's step, one point a generation, then the
+    boundary the edge reaches) and the axis, from the vertex node, where the jump (or a weak fan)
+    is taken in one step of the net.  (Both wall pressures and the vertical balance converge
+    with the resolution; the traction mismatch at the vertex node is of the order of the jump
+    squared.)
+
+    Returns ``(region, line)``: the region's dict and the characteristic as a line (a
+    :class:`~granflow.net.DiscontinuityBoundary` whose nodes after the vertex have equal states
+    on both sides), or None if the upstream net does not end on a characteristic from the
+    vertex or the region's net folds (then the line is built as usual).
+    """
+    from .net import ChainBoundary, PrescribedBoundary
+
+    side = "right" if plus_info["right"].startswith("line") else "left"
+    if not plus_info[side].startswith("line"):
+        return None
+    other = plus_info["left" if side == "right" else "right"]
+    end = -1 if side == "right" else 0
+    rows = plus_net.rows
+    tol = 1e-9 * hopper.half_width(vertex, "axis")
+    start = next((m for m, r in enumerate(rows)
+                  if len(r) and math.hypot(r.x[end] - vertex[0], r.y[end] - vertex[1]) <= tol), None)
+    if start is None:
+        return None
+    edge, on_other = [], False
+    for r in rows[start + 1:]:
+        edge.append(r.node(end if len(r) else 0))
+        if r.kind[end] != 0:  # the edge has reached the upstream net's other boundary
+            on_other = True
+            break
+    if len(edge) < 2:
+        return None
+    ex, ey, ep, epsi = _resample_edge(vertex, plus_state, edge, hopper.half_width(vertex, "axis") / n)
+    # the edge of a right end is a beta line, crossed by the alpha family (and vice versa):
+    # its relation dp = -+2 p tan(phi) dpsi gives the vertex pressure on the axis
+    sign = 1.0 if side == "right" else -1.0
+    p_vertex = plus_state[0] * math.exp(-sign * 2.0 * law.tan_phi * (psi_b - plus_state[1]))
+    prescribed = PrescribedBoundary(ex, ey, ep, epsi, last_on_boundary=on_other, name="weak characteristic")
+    after = boundaries.get(other) if on_other else None
+    chain = ChainBoundary([(prescribed, prescribed.m_end), (after, None)])
+    axis = boundaries["axis"]
+    left, right = (chain, axis) if side == "right" else (axis, chain)
+    row = Row(np.array([vertex[0]]), np.array([vertex[1]]), np.array([p_vertex]), np.array([psi_b]), 0,
+              np.zeros(1, dtype=np.int8), True, True)
+    try:
+        net = march(law, plus_net.orientation, row, left=left, right=right, stop_below=hopper.x_out,
+                    max_generations=MAX_GENERATIONS, name=name)
+    except CrossingCharacteristicsError:
+        # the compression the characteristic carries steepens downstream into a line of finite
+        # strength (theta_w = 10.89, phi = 39.19, phi_w = 22.01: a 0.097 deg jump whose net folds
+        # near the apex): not a weak line; the line is built as usual
+        return None
+    # the edge's nodes belong to the upstream net (its last one, on the other boundary, as well)
+    flat = net.flat()
+    net.kind[(flat["kind"] == (1 if side == "right" else 2)) & (flat["m"] >= 1) & (flat["m"] <= len(edge))] = 0
+    region = {"net": net, "left": other if side == "right" else "axis", "right": "axis" if side == "right" else other,
+              "orientation": plus_net.orientation}
+    # the characteristic as the weak line: its vertex node carries the jump (the characteristic
+    # relation's, equal to the jump conditions' to second order), its other nodes none
+    family = "beta" if side == "right" else "alpha"
+    chord = (ex[0] - vertex[0], ey[0] - vertex[1])
+    # the vertex node on the normal of the jump conditions' root nearest the characteristic
+    eta, _, _ = nearest_uniform_jump(plus_state[0], plus_state[1], psi_b, law.phi,
+                                     reduce_eta(math.atan2(chord[1], chord[0]) + 0.5 * math.pi))
+    first = {"x": vertex[0], "y": vertex[1], "p_plus": plus_state[0], "psi_plus": plus_state[1],
+             "p_minus": p_vertex, "psi_minus": psi_b, "eta": eta, "chord": chord, "type_margin": math.nan}
+    line = DiscontinuityBoundary(None, first, [], plus_net.orientation, name=f"line {int(name.split()[-1]) - 1}")
+    for k in range(len(ex)):
+        d = (ex[k] - (ex[k - 1] if k else vertex[0]), ey[k] - (ey[k - 1] if k else vertex[1]))
+        line.nodes.append({"x": ex[k], "y": ey[k], "p_plus": ep[k], "psi_plus": epsi[k], "p_minus": ep[k],
+                           "psi_minus": epsi[k], "eta": math.atan2(d[1], d[0]) + 0.5 * math.pi, "chord": d,
+                           "type_margin": 0.0})
+    line.family, line.end_on, line.min_margin = family, (other if on_other else None), 0.0
+    return region, line
+
+
+def _resample_edge(vertex, plus_state, edge, step):
+    """Points of the upstream edge ``edge`` (nodes ``(x, y, p, psi)`` from the vertex) at equal arc
+    lengths of about ``step``, interpolated linearly between its nodes (the last one kept).
+
+    The edge's nodes crowd at the vertex (the upstream net's line ended there, its steps
+    shrinking in its self-similar vertex net) and are few beyond: as Goursat data they gave the
+    region below one node a generation in that crowd and cells of a third of the width beyond
+    it, where its net folded (theta_w = 17.08, phi = 22.58, phi_w = 16.73, 1000 Pa).
+    """
+    x, y, p, psi = (np.array([v] + [node[k] for node in edge]) for k, v in
+                    enumerate((vertex[0], vertex[1], plus_state[0], plus_state[1])))
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
+    count = max(2, math.ceil(s[-1] / step))
+    at = np.linspace(0.0, s[-1], count + 1)[1:]
+    return tuple(np.interp(at, s, v) for v in (x, y, p, psi))
 
 
 def _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n):
@@ -974,6 +1100,8 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             "min_type_margin_deg": float(np.degrees(np.min(margins))),
             **velocity_items,
         })
+        if "weak_jump" in info:  # a weak jump taken as the characteristic (_weak_vertex_region)
+            discontinuities[-1]["weak_jump_deg"] = math.degrees(info["weak_jump"])
     for item, info in zip(discontinuities, solution.get("lines", [])):
         item["start"] = [float(info["vertex"][0]), float(info["vertex"][1])]
     forces = _wall_forces(wall, geo.conical)
