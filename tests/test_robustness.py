@@ -522,14 +522,15 @@ VALID_INPUTS = st.fixed_dictionaries({
     "inlet_velocity": _fraction(0.01, 2.0),
     "resolution": st.integers(6, 10),
 })
-#: Inputs drawn where the README documents that runs solve (:func:`granflow.limits.documented_domain`
-#: decides; a few of these draws still fall outside it, e.g. a filling wall just below its fan).
+#: Inputs drawn inside the solvable domain the README states (:func:`granflow.limits.documented_domain`):
+#: the wedge's flat top, its angles, every wall friction and surcharge, both states.
 DOMAIN_INPUTS = st.fixed_dictionaries({
     **VALID_INPUTS.wrapped_strategy.mapping,
-    "theta_w": _fraction(13.0, 26.0),
-    "phi": _fraction(20.0, 40.0),
+    "top": st.just("flat"),
+    "theta_w": _fraction(*limits.DOMAIN_THETA_W),
+    "phi": _fraction(*limits.DOMAIN_PHI),
     "density": _fraction(500.0, 3000.0),
-    "surcharge": st.one_of(st.just(0.0), _fraction(2000.0, 10_000.0)),
+    "surcharge": st.one_of(st.just(0.0), _fraction(100.0, 10_000.0)),
     "resolution": st.just(limits.DOMAIN_MIN_RESOLUTION),
 })
 
@@ -555,8 +556,8 @@ def _inputs(draw):
 #: 31 000 nodes at resolution 6).  A fully rough free surface at resolution 12 traces its corner
 #: region on a seed 8 times finer (1.5-5 s).
 CPU_SECONDS_PER_EXAMPLE = 20.0
-#: Share of the drawn examples that must lie inside the documented domain, so that the test
-#: asserts that runs solve and cannot pass with a solver that fails everywhere.
+#: Share of the drawn examples that must lie inside the documented domain and solve there, so
+#: that the test cannot pass with a solver that fails everywhere (or stops at a limit everywhere).
 MIN_INSIDE_SHARE = 0.3
 
 
@@ -594,8 +595,9 @@ def _check_solved(result, inputs):
 
 def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled):
     """Inside the documented domain (:func:`granflow.limits.documented_domain`) a run must solve
-    and pass its checks; outside it, it solves or stops with a documented one-line error.  At
-    least ``MIN_INSIDE_SHARE`` of the examples are inside."""
+    and pass its checks, or stop at a named physical limit (an error whose ``limit`` is set);
+    outside it, it solves or stops with a documented one-line error.  At least
+    ``MIN_INSIDE_SHARE`` of the examples are inside and solve."""
     inside = []
 
     # derandomize: the same examples on every machine; no shrinking (a shrink of slow examples
@@ -614,8 +616,9 @@ def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled
             result = granflow.solve_hopper(**inputs)
         except GranflowError as exc:
             assert time.process_time() - start < CPU_SECONDS_PER_EXAMPLE, inputs
-            assert limit is not None, f"inside the documented domain, and failed: {exc!r} for {inputs}"
-            event(f"outside ({limit}): {type(exc).__name__}")
+            named = getattr(exc, "limit", None)
+            assert limit is not None or named is not None, f"inside the documented domain, and failed: {exc!r} for {inputs}"
+            event(f"outside ({limit}): {type(exc).__name__}" if limit else f"named limit {named}")
             # valid input is never rejected, except where no radial field exists
             assert isinstance(exc, (NumericalError, NoSolutionError)), exc
             assert str(exc) and "\n" not in str(exc)
@@ -623,9 +626,11 @@ def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled
         assert time.process_time() - start < CPU_SECONDS_PER_EXAMPLE, inputs
         event("solved inside" if limit is None else "solved outside")
         _check_solved(result, inputs)
+        if limit is None:
+            inside[-1] = "solved inside"
 
     check()
-    share = inside.count(None) / len(inside)
+    share = inside.count("solved inside") / len(inside)
     assert share >= MIN_INSIDE_SHARE, collections.Counter(inside)
 
 

@@ -280,9 +280,12 @@ def check_output_file(path, name: str) -> None:
 # the documented solvable domain
 # ---------------------------------------------------------------------------------------------
 
-#: The resolution from which the README's statements of what solves hold (its tests and figures
-#: are at 12 to 48; coarser nets may stop where the lines are close to a characteristic).
+#: The solvable domain the README states (its section "Solvable domain"): inside it a run solves
+#: at every resolution from ``DOMAIN_MIN_RESOLUTION`` up, or stops at one of the named physical
+#: limits of :data:`granflow.errors.PHYSICAL_LIMITS`; its tests sample it at 12, 24 and 48.
 DOMAIN_MIN_RESOLUTION = 12
+DOMAIN_THETA_W = (10.0, 40.0)
+DOMAIN_PHI = (20.0, 45.0)
 
 
 def filling_fan_switch(theta_w: float, phi: float) -> float | None:
@@ -301,54 +304,44 @@ def filling_fan_switch(theta_w: float, phi: float) -> float | None:
     return 0.5 * (low + high)
 
 
-def documented_domain(inputs: dict) -> str | None:
-    """``None`` if the README documents hopper ``inputs`` (the keys of
-    :meth:`HopperProblem.inputs`, defaults for those missing) as solving, else the limit that
-    applies, in a few words.
+def radial_top_wall_friction_limit(phi: float) -> float:
+    """The largest ``phi_w`` (deg) for which the radial top's arc is not characteristic at the wall.
 
-    Inside: a wedge, resolution >= 12, phi in [20, 40] deg and theta_w from 13 deg up to the
-    steepest documented free-surface corner (30 deg at phi = 30, 29 at 35, 28 at 40; 26 for a
-    fully rough wall under a surcharge, its tested range), except: a smooth steep wall
-    (theta_w < 15, phi_w < 5 deg: lines within a degree of a characteristic); the radial top with
-    ``phi_w`` above 19/30 of ``phi`` (its arc turns characteristic, about 19 deg at phi = 30); a
-    fully rough wall under a surcharge whose corner structure ``q0 / (rho g)`` is below a quarter
-    of the wall step (half-width / resolution); the filling state within 0.3 deg below the
-    wall friction where its top corner becomes a fan, and filling other than under a surcharge at
-    theta_w = 20-26 deg (the README's filling runs).  Outside: the cone's flat top (solves only
-    where its first line reaches the outlet), the cone's rough walls, and steep hoppers
-    (theta_w < 13).  Outside means the run may solve or stop with a documented error.
+    The arc ``r = R`` carries Cauchy data while ``psi - theta < pi/4 - phi/2`` on it; at the wall
+    ``psi - theta_w = (omega + phi_w)/2`` with ``sin omega = sin phi_w / sin phi``, so the limit is
+    ``sin phi_w / sin phi = cos(phi + phi_w)``, i.e. ``tan phi_w = sin phi cos phi / (1 + sin^2 phi)``
+    (19.1 deg at phi = 30).
+    """
+    s, c = math.sin(math.radians(phi)), math.cos(math.radians(phi))
+    return math.degrees(math.atan(s * c / (1.0 + s * s)))
+
+
+def documented_domain(inputs: dict) -> str | None:
+    """``None`` if the README states that hopper ``inputs`` (the keys of
+    :meth:`HopperProblem.inputs`, defaults for those missing) solve or stop at a named physical
+    limit (an error whose ``limit`` is set), else why they lie outside that domain, in a few words.
+
+    Inside: resolution >= 12; a wedge with theta_w in [10, 40] and phi in [20, 45] deg, flat top,
+    every wall friction (fully rough included), every surcharge (the free surface included), both
+    states; the wedge's radial top (past ``radial_top_wall_friction_limit`` it stops at the named
+    limit ``radial_top_characteristic``); the cone's radial top.  Outside: the cone's flat top
+    (it solves only where its first line reaches the outlet before the axis, and otherwise stops at
+    the named ``cone_*`` limits or, for a few inputs, with another error) and the wedge outside
+    the angles above.  Outside means the run may solve or stop with a one-line error.
     """
     from .problem import HopperProblem
 
     values = {**HopperProblem().inputs(), **inputs}
-    theta_w, phi, phi_w = values["theta_w"], values["phi"], values["phi_w"]
-    rough = phi_w >= phi
-    passive = values["state"] in ("discharge", "passive")
-    if values["geometry"] != "wedge":
-        return "a cone (README, Conical hoppers: the flat top solves only where its first line reaches the outlet)"
     if values["resolution"] < DOMAIN_MIN_RESOLUTION:
         return f"resolution below {DOMAIN_MIN_RESOLUTION}"
-    if not 20.0 <= phi <= 40.0:
-        return "phi outside [20, 40] deg"
-    steepest = 26.0 if rough and values["surcharge"] > 0.0 else 30.0 - max(0.0, phi - 30.0) / 5.0
-    if not 13.0 <= theta_w <= steepest:
-        return f"theta_w outside [13, {steepest:g}] deg (steep hoppers; no admissible line from the top corner)"
-    if theta_w < 15.0 and phi_w < 5.0:
-        return "a smooth steep wall (lines within a degree of a characteristic)"
-    if values["top"] == "radial" and phi_w > 19.0 / 30.0 * phi:
-        return "the radial top's arc is characteristic next to the wall (phi_w above about 19/30 of phi)"
-    unit_weight = values["density"] * values["g"]
-    step = 0.5 * values["top_width"] / values["resolution"]
-    if (passive and rough and values["top"] == "flat" and values["surcharge"] > 0.0
-            and values["surcharge"] < 0.25 * step * unit_weight):
-        return "a rough wall's surcharge corner structure q0/(rho g) not resolved by the wall step"
-    if not passive:
-        # the README's filling runs are at theta_w = 23 under a surcharge; a free surface's corner
-        # field is not found for some walls (theta_w = 23, phi_w = 25; 13, 10) and steep filling
-        # nets fold (theta_w = 13, phi_w = 15, 2 kPa: region 5)
-        if values["surcharge"] == 0.0 or not 20.0 <= theta_w <= 26.0:
-            return "filling other than under a surcharge at theta_w = 20-26 deg (not documented)"
-        switch = filling_fan_switch(theta_w, phi)
-        if switch is not None and switch - 0.3 <= phi_w < switch:
-            return "filling just below the top corner's fan (a weak line within 0.04 deg of a characteristic)"
+    if values["top"] == "radial":
+        return None
+    if values["geometry"] != "wedge":
+        return "a cone's flat top (README, Conical hoppers: it solves where its first line reaches the outlet)"
+    low, high = DOMAIN_THETA_W
+    if not low <= values["theta_w"] <= high:
+        return f"theta_w outside [{low:g}, {high:g}] deg"
+    low, high = DOMAIN_PHI
+    if not low <= values["phi"] <= high:
+        return f"phi outside [{low:g}, {high:g}] deg"
     return None
