@@ -174,15 +174,17 @@ def test_filling_top_corner_switches_from_a_jump_to_a_fan():
     rays carry the top state to the wall state; the net below them is marched from the fan as
     Goursat data, and no line starts at the corner).  Across the switch both have vanishing
     strength, and the wall pressure is continuous: 3e-4 between 0.1 deg below and 0.01 deg above,
-    5.6e-4 from 0.2 deg below.  (The lines just below the switch are within 0.01 deg of a
-    characteristic; since the vertex seeds are graded, 0.02-0.1 deg below fold in region 3 at the
-    axis at resolution 12, as 0.1 deg below did at 24 before: the comparison is from 0.2 deg.)"""
+    5.6e-4 from 0.2 deg below.  Below the switch the corner line reaches the axis with a weak
+    jump (0.045 deg from 0.2 below), continued across as the characteristic from the axis vertex
+    (hopper._weak_vertex_region; the gap is then 2.9e-4 from 0.1 deg below, 1.6e-4 from 0.05, at
+    12 and 24 alike, where the near-characteristic axis line folded in region 3)."""
     phi = math.radians(30.0)
     sin_omega = math.sin(math.radians(FILLING_SWITCH)) / math.sin(phi)
     assert math.asin(sin_omega) - math.radians(FILLING_SWITCH) == pytest.approx(math.radians(46.0), abs=1e-12)
     below = granflow.solve_hopper(phi_w=FILLING_SWITCH - 0.2, resolution=12, **FILLING)
     above = granflow.solve_hopper(phi_w=FILLING_SWITCH + 0.01, resolution=12, **FILLING)
-    assert len(below.summary["discontinuities"]) == 3 and above.summary["discontinuities"] == []
+    lines = below.summary["discontinuities"]
+    assert len(lines) == 2 and abs(lines[1]["weak_jump_deg"]) < 0.1 and above.summary["discontinuities"] == []
     assert "top_corner_fan" in above.solution["regions"][0]
     x = np.linspace(0.6, 2.3, 6)
     np.testing.assert_allclose(_wall_at(above, x), _wall_at(below, x), rtol=7e-4)
