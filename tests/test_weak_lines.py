@@ -42,8 +42,10 @@ def test_weak_jump_agrees_with_the_characteristic_relation_to_third_order(phi_de
 
 
 def _weak_line(result):
+    """The one weak line, from the axis: a characteristic (type margin zero to round-off)."""
     weak = [d for d in result.summary["discontinuities"] if "weak_jump_deg" in d]
     assert len(weak) == 1 and weak[0]["start_on"] == "axis"
+    assert abs(weak[0]["min_type_margin_deg"]) < 1e-9
     return weak[0]
 
 

@@ -529,10 +529,12 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     first = {"x": vertex[0], "y": vertex[1], "p_plus": plus_state[0], "psi_plus": plus_state[1],
              "p_minus": p_vertex, "psi_minus": psi_b, "eta": eta, "chord": chord, "type_margin": math.nan}
     line = DiscontinuityBoundary(None, first, [], plus_net.orientation, name=f"line {int(name.split()[-1]) - 1}")
+    chi = law.eps if family == "beta" else -law.eps
     for k in range(len(ex)):
         d = (ex[k] - (ex[k - 1] if k else vertex[0]), ey[k] - (ey[k - 1] if k else vertex[1]))
+        # on the normal of the local characteristic (type margin zero; the chord is its secant)
         line.nodes.append({"x": ex[k], "y": ey[k], "p_plus": ep[k], "psi_plus": epsi[k], "p_minus": ep[k],
-                           "psi_minus": epsi[k], "eta": math.atan2(d[1], d[0]) + 0.5 * math.pi, "chord": d,
+                           "psi_minus": epsi[k], "eta": epsi[k] + chi + 0.5 * math.pi, "chord": d,
                            "type_margin": 0.0})
     line.family, line.end_on, line.min_margin = family, (other if on_other else None), 0.0
     return region, line
