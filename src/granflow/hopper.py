@@ -249,7 +249,7 @@ def _solve_radial_top(problem: HopperProblem) -> dict:
     psi[0], psi[-1] = psi_a, psi_w
     try:
         data = CauchyData(law, x, y, mat.unit_weight * radius * s, psi, downstream=(-1.0, 0.0),
-                          where="top arc, region 1")
+                          where="top arc, region 1", tangent=(-np.sin(theta), np.cos(theta)))
     except CharacteristicCurveError as exc:
         raise exc.at_limit("radial_top_characteristic")
     axis = LineBoundary((0.0, 0.0), (1.0, 0.0), psi_a, name="axis")

@@ -275,13 +275,19 @@ class CauchyData:
         True when the order was reversed (the first given point is then the net's right end).
     min_margin : float
         Smallest angle (radians) between the curve and a characteristic.
+
+    ``tangent``, optional, is the curve's tangent ``(tx, ty)`` at each point where it is known
+    exactly (any length, either sense); by default it is taken from the points.
     """
 
-    def __init__(self, law, x, y, p, psi, downstream, min_angle=1e-6, where="initial data"):
+    def __init__(self, law, x, y, p, psi, downstream, min_angle=1e-6, where="initial data", tangent=None):
         x, y, p, psi = (np.asarray(v, dtype=float) for v in (x, y, p, psi))
         if x.size < 2:
             raise ParameterError("resolution", "initial data need at least two points")
-        tx, ty = np.gradient(x), np.gradient(y)
+        # The curve's own tangent where it is known (an arc); else from the points, which at an
+        # end is the last chord's direction, off by half its turn: that would move the test of a
+        # nearly characteristic curve with the resolution.
+        tx, ty = (np.gradient(x), np.gradient(y)) if tangent is None else (np.asarray(t, dtype=float) for t in tangent)
         norm = np.hypot(tx, ty)
         if np.any(norm == 0.0):
             raise ParameterError("initial data", "repeated points on the data curve")
