@@ -326,10 +326,8 @@ def test_fully_rough_cone_under_a_surcharge_reaches_the_largest_jump_next_to_the
     """The fully rough wall's vertex jump is already close to the largest a discontinuity can carry
     (p-/p+ = 0.3358 at the corner against (1 - sin phi)/(1 + sin phi) = 1/3; the wedge keeps it),
     and in a cone the hoop terms of the Goursat wall region below the line lower p- to the bound
-    0.12 m from the corner: the line turns horizontal at y = 0.8803, 0.8781, 0.8775 m at
-    resolutions 12, 24, 48 (differences 2.2e-3, 5.2e-4: second order; 0.887, 0.878, 0.878 before
-    the wall step was limited by the vertex load, hopper.ROUGH_WALL_LOAD_LENGTH) and cannot go
-    on, so the run stops there with the same explanation."""
+    0.12 m from the corner: the line turns horizontal at y = 0.887, 0.878, 0.878 m at resolutions
+    12, 24, 48 (converged) and cannot go on, so the run stops there with the same explanation."""
     turns = []
     for n in (12, 24, 48):
         with pytest.raises(NumericalError, match="the largest a discontinuity can carry") as info:
@@ -337,5 +335,5 @@ def test_fully_rough_cone_under_a_surcharge_reaches_the_largest_jump_next_to_the
         assert "from the vertex on" in str(info.value)
         turns.append(info.value.line_turn)
     y = [t["y"] for t in turns]
-    assert abs(y[2] - y[1]) < 0.3 * abs(y[1] - y[0]) and 0.85 < y[2] < 0.9, y
+    assert abs(y[2] - y[1]) < 0.2 * abs(y[1] - y[0]) and 0.85 < y[2] < 0.9, y
     assert turns[2]["ratio"] < 1.001 / 3.0

@@ -26,14 +26,11 @@ from granflow.errors import NumericalError
 SMOOTH = [dict(theta_w=14.0, phi=30.0, phi_w=0.0), dict(theta_w=15.0, phi=30.0, phi_w=0.0),
           dict(theta_w=16.0, phi=30.0, phi_w=0.0)]
 NEAR_OUTLET = dict(theta_w=17.0, phi=35.0, phi_w=15.0)
-# failed at resolution 12 and solved at 24: the outlet section read outside the last region (the
-# first two), a fully rough wall whose corner structure q0 / (rho g) = 0.068 m was shorter than the
-# wall step 1/12 (the third: its Goursat region folded; the step is now limited by the load)
+# failed at resolution 12 and solved at 24: the outlet section read outside the last region
 COARSE = [dict(theta_w=27.0, phi=30.0, phi_w=5.0),
-          dict(theta_w=17.19, phi=25.11, phi_w=8.48, state="filling"),
-          dict(theta_w=23.5, phi=35.28, phi_w=36.79, surcharge=1000.0)]
+          dict(theta_w=17.19, phi=25.11, phi_w=8.48, state="filling")]
 CASES = SMOOTH + [NEAR_OUTLET] + COARSE
-IDS = ["smooth14", "smooth15", "smooth16", "near_outlet", "theta27", "filling17", "rough_surcharge"]
+IDS = ["smooth14", "smooth15", "smooth16", "near_outlet", "theta27", "filling17"]
 
 
 def _check_invariants(result, phi_w, phi, resolution):
@@ -77,8 +74,8 @@ def _outcome(case, resolution):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case", [SMOOTH[1], SMOOTH[2], NEAR_OUTLET, COARSE[2]],
-                         ids=["smooth15", "smooth16", "near_outlet", "rough_surcharge"])
+@pytest.mark.parametrize("case", [SMOOTH[1], SMOOTH[2], NEAR_OUTLET, COARSE[0]],
+                         ids=["smooth15", "smooth16", "near_outlet", "theta27"])
 def test_outcome_does_not_depend_on_the_resolution(case):
     outcomes = {n: _outcome(case, n) for n in (12, 16, 24, 32, 48)}
     assert len(set(outcomes.values())) == 1, outcomes

@@ -48,11 +48,6 @@ TRACE_REFINE = 8
 #: that angle, loses accuracy like its inverse (the march solves up to ``phi_w`` = 29.5 deg at phi =
 #: 30, theta_w = 23, 5.2 deg; at 29.9 deg, 2.3, its corner region folds).
 TRACE_GRAZING_DEG = 5.0
-#: The wall step of a fully rough wall region is at most this multiple of ``p- / (rho g)`` at its
-#: vertex (the length over which p doubles; see :func:`_rough_wall_region`) over ``resolution``:
-#: with the half-width alone a 1000 Pa surcharge at theta_w = 23.5 deg folded at resolution 12 and
-#: solved from 16.
-ROUGH_WALL_LOAD_LENGTH = 6.0
 #: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
 BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
 
@@ -522,12 +517,6 @@ def _rough_wall_region(law, hopper, vertex, plus, plus_state, plus_orientation, 
     rise = abs(chi_b[0] / chi_b[1])
     end_below = hopper.x_out / (1.0 + 2.0 * hopper.tan_w * rise)
     step = hopper.half_width(vertex, "wall") / n
-    if law.unit_weight > 0.0:
-        # p grows along the wall from the vertex's p- by rho g per metre (times a factor of order
-        # one, the alpha relation): where ROUGH_WALL_LOAD_LENGTH p- / (rho g) is shorter than the
-        # half-width (under a small surcharge, near the top corner: the structure of size
-        # q0 / (rho g)), that length is what the n wall steps resolve
-        step = min(step, ROUGH_WALL_LOAD_LENGTH * p_minus / law.unit_weight / n)
     row = Row(np.array([vertex[0]]), np.array([vertex[1]]), np.array([p_minus]), np.array([psi_w]), 0,
               np.zeros(1, dtype=np.int8), True, True)
     wall = CharacteristicBoundary(vertex, psi_w, step, end_below=end_below, name="wall")
