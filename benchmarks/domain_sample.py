@@ -1,0 +1,53 @@
+"""Random sample of the wedge flat-top domain (README, Solvable domain).
+
+Case ``i`` draws theta_w in [10, 40], phi in [20, 45] (deg), the surcharge from 0, 1000 and
+5000 Pa and the state from ``random.Random(i)``, and phi_w in [0, phi + 5] from
+``random.Random(10000 + i)`` (all rounded to 0.01).  Prints one JSON line per run: the inputs,
+the outcome, the named limit (if any) and what ``granflow.limits.documented_domain`` says.
+
+    python benchmarks/domain_sample.py N RESOLUTIONS [GEOMETRY] [FIRST_SEED] > sample.jsonl
+    python benchmarks/domain_sample.py 200 12,24,48 > sample.jsonl
+"""
+import json
+import random
+import sys
+import time
+from multiprocessing import Pool
+
+
+def case(i):
+    """The inputs of case ``i``."""
+    rng = random.Random(i)
+    c = dict(theta_w=round(rng.uniform(10, 40), 2), phi=round(rng.uniform(20, 45), 2),
+             surcharge=rng.choice([0.0, 1000.0, 5000.0]), state=rng.choice(["discharge", "filling"]))
+    c["phi_w"] = round(random.Random(10_000 + i).uniform(0, c["phi"] + 5), 2)
+    return c
+
+
+def run(args):
+    """Solve one case at one resolution; the JSON row."""
+    i, res, geometry = args
+    import granflow
+    from granflow import limits
+    from granflow.problem import HopperProblem
+    c = case(i); c.update(resolution=res, geometry=geometry)
+    t = time.perf_counter()
+    limit = None
+    try:
+        granflow.solve_hopper(HopperProblem.from_inputs(**c)); out = "ok"
+    except Exception as e:
+        out = f"{type(e).__name__}: {e}"; limit = getattr(e, "limit", None)
+    try:
+        dom = limits.documented_domain(HopperProblem.from_inputs(**c).inputs())
+    except Exception as e:
+        dom = f"?{e}"
+    return dict(seed=i, **c, out=out, limit=limit, domain=dom, t=round(time.perf_counter() - t, 2))
+
+
+if __name__ == "__main__":
+    n, res = int(sys.argv[1]), [int(r) for r in sys.argv[2].split(",")]
+    geometry = sys.argv[3] if len(sys.argv) > 3 else "wedge"
+    start = int(sys.argv[4]) if len(sys.argv) > 4 else 0
+    with Pool(2) as p:
+        for row in p.imap_unordered(run, [(i, r, geometry) for i in range(start, start + n) for r in res]):
+            print(json.dumps(row), flush=True)
