@@ -81,3 +81,19 @@ def test_the_free_surface_filling_band_below_the_fan_switch_is_a_named_limit():
         assert _outcome(phi_w=switch - 0.2, **common) == "filling_characteristic_corner"
         assert _outcome(phi_w=28.3, **common) == "line"
         assert _outcome(phi_w=switch - 0.1, surcharge=1000.0, **common) == "line"
+
+
+@pytest.mark.parametrize("inputs", [dict(theta_w=27.48, phi=37.0, phi_w=39.13, surcharge=1000.0),
+                                    dict(theta_w=36.11, phi=40.15, phi_w=37.7, surcharge=5000.0),
+                                    dict(theta_w=37.01, phi=40.12, phi_w=38.5)])
+def test_no_admissible_line_leaves_the_top_corner_of_flat_rough_hoppers(inputs):
+    """Discharge with walls close to or above phi in flatter hoppers (from the random sample of the
+    domain): the jump conditions between the top's Rankine state and the wall state have no root
+    that enters the material and is spacelike upstream, timelike downstream.  The states at the top
+    corner are uniform (a surcharge) or self-similar (a free surface), so the answer does not
+    depend on the net: the same named limit at the top corner at every resolution."""
+    for resolution in (12, 24, 48):
+        with pytest.raises(NumericalError) as failure:
+            granflow.solve_hopper(resolution=resolution, **inputs)
+        assert failure.value.limit == "no_admissible_line"
+        assert failure.value.where == "region 2"
