@@ -164,7 +164,9 @@ def test_region_that_cannot_be_built_exits_1_and_writes_nothing(tmp_path):
               "--resolution", "12", "--no-figures", "--out", str(tmp_path / "x"))
     assert out.returncode == 1
     lines = out.stderr.strip().splitlines()
-    assert len(lines) == 1 and "region" in lines[0] and "x=" in lines[0]
+    # one line in a designer's words: what failed and where (height and distance from the axis)
+    assert len(lines) == 1 and lines[0].startswith("granflow: numerical failure: ") and "above the apex" in lines[0]
+    assert "inside the solvable domain" in lines[0]
     assert not (tmp_path / "x").exists()
     assert not any(tmp_path.iterdir())  # no half-written staging folder either
 

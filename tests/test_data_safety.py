@@ -4,6 +4,7 @@ leftovers of killed runs, and sweeps whose workers end with them (granflow.outdi
 import csv
 import errno
 import json
+import math
 import os
 import signal
 import subprocess
@@ -311,6 +312,9 @@ def test_sweep_csv_is_written_after_every_case(tmp_path, monkeypatch, capsys):
         return real_run_case(*args, **kwargs)
 
     monkeypatch.setattr(sweep, "run_case", run_case)
+    # no cap on the time spent rewriting (its own test below): a rewrite after every case, whatever
+    # the machine's speed (on a loaded machine a write outlasted a case and the cap skipped one)
+    monkeypatch.setattr(sweep, "TABLE_TIME_SHARE", math.inf)
     assert main(["sweep", *FAST_ARGS, "--no-overlay", "--phi-w", "4,8,12", "--jobs", "1",
                  "--out", str(tmp_path / "sw")]) == 0
     assert seen == [["pending"] * 3, ["ok", "pending", "pending"], ["ok", "ok", "pending"]]

@@ -274,7 +274,8 @@ def test_cli_conical_runs(tmp_path, capsys):
     code = main(["hopper", "--geometry", "conical", "--resolution", "8", "--no-figures", "--out", str(tmp_path / "d")])
     assert code == 1 and not (tmp_path / "d").exists()
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "toward the axis" in err[0]
+    assert len(err) == 1 and err[0].startswith("granflow: physical limit: conical hopper: the first stress "
+                                               "discontinuity reaches the largest jump"), err
     cfg = tmp_path / "cone.toml"
     cfg.write_text('geometry = "conical"\ntop = "radial"\nresolution = 8\n')
     code = main(["hopper", "--config", str(cfg), "--no-figures", "--out", str(tmp_path / "r")])

@@ -57,7 +57,8 @@ def test_the_largest_resolution_named_is_the_largest_that_passes(monkeypatch):
         limits.check_memory(problem, write=True)
     fits = int(info.value.detail.split("fits on this machine is ")[1].split()[0])
     per_n2 = limits.nodes_per_n2(problem)
-    assert 32382 / 144 == pytest.approx(per_n2)  # the default case at resolution 12
+    default = granflow.solve_hopper(resolution=12).summary["nodes"]
+    assert default / 144 == pytest.approx(per_n2)  # the default case at resolution 12
     limits.check_memory(HopperProblem(resolution=fits), write=True, per_n2=per_n2)
     with pytest.raises(ParameterError):
         limits.check_memory(HopperProblem(resolution=fits + 1), write=True, per_n2=per_n2)
