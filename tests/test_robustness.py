@@ -612,7 +612,7 @@ def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled
     # by several test runs the wall time of the same example varied from 7 to 88 s.
     @settings(max_examples=40, deadline=None, derandomize=True, database=None,
               phases=[Phase.explicit, Phase.generate], suppress_health_check=[HealthCheck.too_slow])
-    @given(st.one_of(VALID_INPUTS, DOMAIN_INPUTS, DOMAIN_INPUTS))
+    @given(st.one_of(DOMAIN_INPUTS, DOMAIN_INPUTS, VALID_INPUTS))
     def check(draw):
         inputs = _inputs(draw)
         limit = limits.documented_domain(inputs)

@@ -1392,15 +1392,13 @@ def _corner_root_by_line(theta_wall, psi_wall, sin_phi, top_factor, psi_top, the
             return None
         s_minus, psi_minus = minus
         psi_minus += math.pi * round((psi_wall - psi_minus) / math.pi)
-        start = [s_minus, psi_minus - theta]
-        if not fold(theta, start, sin_phi) > 0.0:
-            return None  # the state below the trial line is at the fold already (D = 0: no field)
         try:
-            with np.errstate(under="ignore", divide="raise", invalid="raise"):
-                sol = solve_ivp(_corner_rhs, (theta, theta_wall), start, method="DOP853",
+            with np.errstate(under="ignore"):
+                sol = solve_ivp(_corner_rhs, (theta, theta_wall), [s_minus, psi_minus - theta], method="DOP853",
                                 rtol=rtol, atol=_ATOL * rtol / _RTOL, args=(sin_phi,), events=fold)
-        except (FloatingPointError, ZeroDivisionError, ValueError):
-            return None  # the integration reached D = 0 between steps: folded
+        except (ValueError, ZeroDivisionError, FloatingPointError):
+            # a start at D = 0 (phi near 90 deg): the derivatives are infinite, the field folds at once
+            return None
         if sol.status != 0:
             return None  # folded before the wall
         return math.remainder(sol.y[1][-1] + theta_wall - psi_wall, math.pi), float(sol.y[0][-1])

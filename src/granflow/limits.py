@@ -322,7 +322,8 @@ def documented_domain(inputs: dict) -> str | None:
     limit (an error whose ``limit`` is set), else why they lie outside that domain, in a few words.
 
     Inside: resolution >= 12; a wedge with theta_w in [10, 40] and phi in [20, 45] deg, flat top,
-    every wall friction (fully rough included), every surcharge (the free surface included), both
+    every wall friction (fully rough included; but smooth steep walls, theta_w < 13 with phi_w < 5
+    deg, are left out: a known solver failure), every surcharge (the free surface included), both
     states; the wedge's radial top (past ``radial_top_wall_friction_limit`` it stops at the named
     limit ``radial_top_characteristic``); the cone's radial top.  Outside: the cone's flat top
     (it solves only where its first line reaches the outlet before the axis, and otherwise stops at
@@ -344,4 +345,8 @@ def documented_domain(inputs: dict) -> str | None:
     low, high = DOMAIN_PHI
     if not low <= values["phi"] <= high:
         return f"phi outside [{low:g}, {high:g}] deg"
+    if values["theta_w"] < 13.0 and values["phi_w"] < 5.0:
+        # a known solver failure, not a limit: theta_w = 10, phi_w = 0 finds its corner field and
+        # a line node of region 3 fails (README, Solvable domain)
+        return "a smooth steep wall (theta_w < 13 and phi_w < 5 deg: a known solver failure)"
     return None
