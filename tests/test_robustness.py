@@ -558,8 +558,9 @@ def _inputs(draw):
 #: 31 000 nodes at resolution 6).  A fully rough free surface at resolution 12 traces its corner
 #: region on a seed 8 times finer (1.5-5 s).
 CPU_SECONDS_PER_EXAMPLE = 20.0
-#: Share of the drawn examples that must lie inside the documented domain and solve there, so
-#: that the test cannot pass with a solver that fails everywhere (or stops at a limit everywhere).
+#: Share of the examples inside the documented domain that must solve (and at least 5), so that
+#: the test cannot pass with a solver that fails everywhere (or stops at a limit everywhere);
+#: hypothesis favours the domain's edges, where the named limits lie.
 MIN_INSIDE_SHARE = 0.3
 #: Share of the inside draws that may fail other than at a named limit: the README's known solver
 #: failures (7.5 % of the random sample's runs); the goal is none.
@@ -603,7 +604,7 @@ def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled
     and pass its checks, or stop at a named physical limit (an error whose ``limit`` is set), but
     for at most ``MAX_FAILED_INSIDE_SHARE`` of the inside draws (the README's known solver
     failures); outside it, it solves or stops with a documented one-line error.  At least
-    ``MIN_INSIDE_SHARE`` of the examples are inside and solve."""
+    ``MIN_INSIDE_SHARE`` of the examples inside solve."""
     inside = []
 
     # derandomize: the same examples on every machine; no shrinking (a shrink of slow examples
@@ -639,13 +640,12 @@ def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled
             inside[-1] = "solved inside"
 
     check()
-    share = inside.count("solved inside") / len(inside)
-    assert share >= MIN_INSIDE_SHARE, collections.Counter(inside)
+    failed = [outcome for outcome in inside if outcome.startswith("failed inside")]
+    in_domain = len(failed) + inside.count("solved inside") + inside.count("limit inside")
+    assert inside.count("solved inside") >= max(5, MIN_INSIDE_SHARE * in_domain), collections.Counter(inside)
     # Inside the domain the README measures 92.5 % of runs solving and lists the solver failures
     # still known there (weak reflected lines of steep high-friction hoppers, ...): at most
     # MAX_FAILED_INSIDE_SHARE of the inside draws may fail other than at a named limit.
-    failed = [outcome for outcome in inside if outcome.startswith("failed inside")]
-    in_domain = len(failed) + inside.count("solved inside") + inside.count("limit inside")
     assert len(failed) <= MAX_FAILED_INSIDE_SHARE * in_domain, failed
 
 

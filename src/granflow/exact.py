@@ -1393,13 +1393,13 @@ def _corner_root_by_line(theta_wall, psi_wall, sin_phi, top_factor, psi_top, the
         s_minus, psi_minus = minus
         psi_minus += math.pi * round((psi_wall - psi_minus) / math.pi)
         try:
-            with np.errstate(under="ignore"):
+            # (a start at D = 0, phi near 90 deg: infinite derivatives, and the field folds at once)
+            with np.errstate(under="ignore", divide="ignore", invalid="ignore"):
                 sol = solve_ivp(_corner_rhs, (theta, theta_wall), [s_minus, psi_minus - theta], method="DOP853",
                                 rtol=rtol, atol=_ATOL * rtol / _RTOL, args=(sin_phi,), events=fold)
-        except (ValueError, ZeroDivisionError, FloatingPointError):
-            # a start at D = 0 (phi near 90 deg): the derivatives are infinite, the field folds at once
+        except (ValueError, ZeroDivisionError):
             return None
-        if sol.status != 0:
+        if sol.status != 0 or not np.all(np.isfinite(sol.y[:, -1])):
             return None  # folded before the wall
         return math.remainder(sol.y[1][-1] + theta_wall - psi_wall, math.pi), float(sol.y[0][-1])
 
