@@ -1,4 +1,5 @@
-"""Weak stress discontinuities reflected from the axis in the filling state (issue 12, section 3).
+"""Weak stress discontinuities (issue 12, section 3): reflected from the axis in the filling
+state, and the weakening lines of steep, high-friction discharge.
 
 In the filling state the first line can reach the axis within a fraction of a degree of the
 axis value ``psi = 90 deg``: the line the axis vertex would start is within half that jump of a
@@ -81,3 +82,60 @@ def test_weak_axis_reflection_solves_at_48(inputs, jump):
     assert _weak_line(result)["weak_jump_deg"] == pytest.approx(jump, rel=0.1)
     np.testing.assert_allclose(checks.wall_friction_ratio(result), math.tan(math.radians(inputs["phi_w"])),
                                rtol=1e-9)
+
+
+# Steep, high-friction discharge (and a steep filling wedge): the reflected lines weaken toward
+# the apex (jumps 11, 6, 3.4, 2, 1.2, 0.8 deg ... at theta_w = 19.86, phi = 44.58) and lie within
+# half their jump of a characteristic; each follows the bending characteristics of the region
+# above it.  The vertex seed's points put its nodes where that region's characteristics reach it:
+# where they were too sparse (the line turning by 2-4 times its margin in one step) its Newton
+# solve failed or the next cell inverted, at every resolution.  The region is marched again on a
+# seed twice as fine (and closer to the vertex) until it solves (hopper._refine_after).
+REFINED = [
+    dict(theta_w=13.2, phi=37.56, phi_w=17.87, surcharge=5000.0),
+    dict(theta_w=21.12, phi=42.69, phi_w=15.77, surcharge=1000.0),
+    dict(theta_w=13.68, phi=28.58, phi_w=14.56, state="filling"),
+    # and a weak axis reflection (-0.09 deg) whose characteristic reaches the wall: the wall below
+    # it was dropped from the wall table (its nodes marked as the characteristic's), and the
+    # vertical balance at the outlet was off by 29 % of the weight at resolution 24
+    dict(theta_w=11.57, phi=22.18, phi_w=10.18, surcharge=1000.0, state="filling"),
+]
+
+
+def _refined_lines(result):
+    return [d["k"] for d in result.summary["discontinuities"] if d.get("seed_refinement", 1) > 1]
+
+
+@pytest.mark.parametrize("inputs", REFINED, ids=["theta13", "theta21", "filling13", "filling11"])
+def test_weak_reflected_lines_solve_on_refined_seeds(inputs):
+    """Each case solves at 12 and 24 with some region on a refined seed: the wall is at its
+    friction down to the outlet, every line carries the traction across it to round-off, the
+    vertical balance is small down to the outlet, and in discharge the mass flux is the same
+    through three sections."""
+    for resolution in (12, 24):
+        result = granflow.solve_hopper(resolution=resolution, **inputs)
+        lines = result.summary["discontinuities"]
+        assert result.summary["status"] == 0
+        assert _refined_lines(result), "no region needed a refined seed: the reproducer no longer tests it"
+        np.testing.assert_allclose(checks.wall_friction_ratio(result), math.tan(math.radians(inputs["phi_w"])),
+                                   rtol=1e-9)
+        for d in lines:
+            assert max(checks.traction_jumps(result, d["k"])) < 1e-9, d["k"]
+        x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
+        assert result.wall["x"].min() == pytest.approx(x_out, rel=1e-12)  # the wall table reaches the outlet
+        for f in (0.8, 0.5, 0.2, 0.05):
+            assert abs(checks.vertical_balance(result, x_out + f * (x_top - x_out))) < 0.05 / resolution
+        if inputs.get("state", "discharge") == "discharge":
+            fluxes = [checks.section_flux(result, x_out + f * (x_top - x_out)) for f in (0.8, 0.5, 0.2)]
+            np.testing.assert_allclose(fluxes, fluxes[0], rtol=0.02)
+
+
+def test_without_the_refined_seed_the_weak_lines_fail(monkeypatch):
+    """The same case with the refinement disabled fails in a line region: what makes it solve is
+    the finer seed, not some other change."""
+    from granflow import hopper
+    from granflow.errors import NumericalError
+
+    monkeypatch.setattr(hopper, "MAX_SEED_INTERVALS", 12)
+    with pytest.raises(NumericalError, match="region"):
+        granflow.solve_hopper(resolution=12, **REFINED[1])

@@ -18,7 +18,8 @@ import numpy as np
 
 from . import exact
 from ._version import __version__
-from .errors import CharacteristicCurveError, CrossingCharacteristicsError, NumericalError, ParameterError
+from .errors import (CharacteristicCurveError, ConvergenceError, CrossingCharacteristicsError, NumericalError,
+                     ParameterError)
 from .corner_net import corner_region_net
 from .interpolate import TriangulatedField
 from .velocity import SlipBoundary
@@ -44,6 +45,11 @@ CORNER_SEED_DISTANCE = 1e-3
 #: its net is coarse in the layer at the wall, where the alpha lines crowd (without it the
 #: region's velocity, and the plus side it gives the next line, lag far behind the rest).
 TRACE_REFINE = 8
+#: A vertex region whose line fails is marched again on a seed twice as fine, of at most this many
+#: intervals (:func:`_refine_after`); later regions start at the refinement the last one needed.
+MAX_SEED_INTERVALS = 768
+#: ... and its distance from the vertex is divided by the refinement to this power.
+SEED_CLOSER = 2
 #: A discharge wall whose alpha lines meet it at less than this angle (a fully rough wall: 0; an
 #: ordinary one as ``phi_w -> phi``, about ``sqrt(phi - phi_w)``) has a free-surface corner region
 #: traced in its exact corner field: the marched wall node, where an alpha chord meets the wall at
@@ -352,6 +358,7 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
     vertex, on = (geo.x_top, half), "wall"
     plus_net, plus_orientation, plus_state = net, data.orientation, (p_top, psi_top)
     wall_vertex_states = []
+    refine = 1  # the vertex seeds' refinement, doubled where a region's line needed it (_refine_after)
     for k in range(2, MAX_REGIONS + 2):
         name = f"region {k}"
         inside = hopper.inside(vertex, on)
@@ -396,21 +403,16 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
             traced = (corner_field is not None and on == "wall" and not law.axisymmetric
                       and normalise_state(state) == "passive"
                       and _grazing_angle(law, hopper, psi_b) < math.radians(TRACE_GRAZING_DEG))
-            seed_x, seed_y, seed_p, seed_psi = _seed(law, hopper, vertex, on, p_minus, psi_b, d_line,
-                                                     plus_orientation, q0, n * (TRACE_REFINE if traced else 1),
-                                                     name, corner_field, rough_wall=rough and on == "wall")
-            plus = TriangulatedField(plus_net, name=f"region {k - 1}")
-            first = _first_line_node(plus, seed_x[-1], seed_y[-1], seed_psi[-1], eta, d_line, law.phi)
-            seed_p[-1] = first["p_minus"]
             if on == "wall":  # the vertex state of a wall region is the wall's first point
                 singular = plus_state[0] == 0.0
                 wall_vertex_states.append({"x": vertex[0], "y": vertex[1], "region": k,
                                            "p": 0.0 if singular else p_minus, "psi": psi_b})
-            downstream = (0.5 * (seed_x[0] + seed_x[-1]) - vertex[0], 0.5 * (seed_y[0] + seed_y[-1]) - vertex[1])
-            data = CauchyData(law, seed_x, seed_y, seed_p, seed_psi, downstream=downstream, where=f"seed of {name}")
+            plus = TriangulatedField(plus_net, name=f"region {k - 1}")
             ends = [(end, *hopper.lines[end]) for end in ("axis", "wall", "outlet") if end != on]
             boundary = boundaries[on]
             if traced:
+                data, first = _vertex_seed(law, hopper, plus, vertex, on, p_minus, psi_b, d_line, eta,
+                                           plus_orientation, q0, n * TRACE_REFINE, name, corner_field, rough)
                 # A (nearly) fully rough wall under a free surface: the wall is (nearly) the envelope
                 # of the arriving alpha lines (a square-root layer), where marched wall nodes are
                 # ill-conditioned; the region is exactly the corner field in a wedge: traced in it.
@@ -419,14 +421,24 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
                 left, right = line, boundary
                 orientation = data.orientation
             else:
-                line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}",
-                                             through=("outlet",))
-                left, right = (line, boundary) if data.reversed else (boundary, line)
-                # the region ends below the outlet once its line has reached a boundary or the outlet
                 # a fully rough cone under a free surface folds in the corner field's envelope layer
                 limit = "cone_rough_free_surface" if law.axisymmetric and rough and corner_field is not None else None
-                net = _march_line_region(law, data.orientation, data.row(True, True), left, right, hopper, name,
-                                         line if on == "wall" else None, limit)
+                while True:
+                    data, first = _vertex_seed(law, hopper, plus, vertex, on, p_minus, psi_b, d_line, eta,
+                                               plus_orientation, q0, n * refine, name, corner_field, rough,
+                                               closer=refine ** SEED_CLOSER)
+                    line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}",
+                                                 through=("outlet",))
+                    left, right = (line, boundary) if data.reversed else (boundary, line)
+                    # the region ends below the outlet once its line has reached a boundary or the outlet
+                    try:
+                        net = _march_line_region(law, data.orientation, data.row(True, True), left, right, hopper,
+                                                 name, line if on == "wall" else None, limit)
+                        break
+                    except (ConvergenceError, CrossingCharacteristicsError, CharacteristicCurveError) as exc:
+                        if not _refine_after(exc, name, n * refine, limit):
+                            raise
+                        refine *= 2
                 orientation = data.orientation
         line.plus = None  # the line is done: drop its reader of the upstream region
         plus_net.release()
@@ -434,6 +446,8 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         if traced:
             regions[-1]["traced_in_corner_field"] = True
         lines.append({"line": line, "start_on": "corner" if k == 2 else on, "vertex": vertex})
+        if refine > 1 and not traced and not (on == "wall" and rough and plus_state[0] > 0.0):
+            lines[-1]["seed_refinement"] = refine
         if line.end_on in ("axis", "wall"):
             end = line.nodes[-1]
             vertex, on = (end["x"], end["y"]), line.end_on
@@ -509,9 +523,10 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
         # strength (theta_w = 10.89, phi = 39.19, phi_w = 22.01: a 0.097 deg jump whose net folds
         # near the apex): not a weak line; the line is built as usual
         return None
-    # the edge's nodes belong to the upstream net (its last one, on the other boundary, as well)
+    # the edge's nodes belong to the upstream net (its last one, on the other boundary, as well): the
+    # prescribed (resampled) ones, m = 1 .. len(ex); the boundary nodes after them are its own
     flat = net.flat()
-    net.kind[(flat["kind"] == (1 if side == "right" else 2)) & (flat["m"] >= 1) & (flat["m"] <= len(edge))] = 0
+    net.kind[(flat["kind"] == (1 if side == "right" else 2)) & (flat["m"] >= 1) & (flat["m"] <= len(ex))] = 0
     region = {"net": net, "left": other if side == "right" else "axis", "right": "axis" if side == "right" else other,
               "orientation": plus_net.orientation}
     # the characteristic as the weak line: its vertex node carries the jump (the characteristic
@@ -857,22 +872,51 @@ def _principal_seed(law, corner_field, vertex, r0, orientation, n, graded=False)
     return vertex[0] + r * np.cos(at), vertex[1] + r * np.sin(at)
 
 
+def _vertex_seed(law, hopper, plus, vertex, on, p_minus, psi_b, d_line, eta, plus_orientation, q0, n, name,
+                 corner_field, rough, closer=1.0):
+    """The Cauchy data of a vertex region (:func:`_seed` of ``n`` intervals) and its first line node."""
+    seed_x, seed_y, seed_p, seed_psi = _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, plus_orientation, q0,
+                                             n, name, corner_field, rough_wall=rough and on == "wall", closer=closer)
+    first = _first_line_node(plus, seed_x[-1], seed_y[-1], seed_psi[-1], eta, d_line, law.phi)
+    seed_p[-1] = first["p_minus"]
+    downstream = (0.5 * (seed_x[0] + seed_x[-1]) - vertex[0], 0.5 * (seed_y[0] + seed_y[-1]) - vertex[1])
+    return CauchyData(law, seed_x, seed_y, seed_p, seed_psi, downstream=downstream, where=f"seed of {name}"), first
+
+
+def _refine_after(exc, name, intervals, limit):
+    """Whether a vertex region that failed with ``exc`` is marched again on a seed twice as fine.
+
+    A line within a degree or less of a characteristic (the weak reflected lines of steep,
+    high-friction discharge, whose jumps fall by a third at each reflection toward the apex) follows
+    the bending characteristics of the region above it.  Its nodes are where the region's own
+    characteristics from the seed reach it; where they are too sparse (the line turning by 2-4
+    times its margin in one step) the line node's Newton solve fails, the line turns tangent to a
+    characteristic, or the cell beyond it inverts.  A finer seed is a finer line; the seed also
+    moves closer to the vertex (by the square of the refinement: :func:`_seed`), where the vertex
+    state is uniform to a smaller error, which the weakest lines need.  Only a failure of this
+    region itself, not at a named limit, and while the seed keeps at most
+    :data:`MAX_SEED_INTERVALS` intervals (``intervals`` now).
+    """
+    return (limit is None and exc.limit is None and 2 * intervals <= MAX_SEED_INTERVALS
+            and (exc.where or "").split(",")[0] == name)
+
+
 def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, name, corner_field=None,
-          rough_wall=False):
+          rough_wall=False, closer=1.0):
     """Seed segment of a vertex region: from the boundary to the line, across the vertex state's s1.
 
     The segment runs perpendicular to the bisector of the two downstream characteristics of the
     vertex state, which is the direction farthest from both (the largest Cauchy margin).  Its
-    values are the vertex state (uniform, exact to ``SEED_DISTANCE``), or at a load-free top
-    corner the self-similar corner solution, on a curved seed along its local principal
-    direction (:func:`_principal_seed`).
+    values are the vertex state (uniform, exact to ``SEED_DISTANCE``, divided by ``closer`` on
+    a refined seed), or at a load-free top corner the self-similar corner solution, on a curved
+    seed along its local principal direction (:func:`_principal_seed`).
     """
     width = hopper.half_width(vertex, on)
     # The self-similar corner field is exact at any distance in a wedge; a uniform vertex state
     # only close to the vertex.  (In a cone the corner field neglects the hoop terms, whose
     # relative size near the corner is the distance over the corner's radius: 1e-3 at the seed.
     # Closer seeds lose the precision the line nodes need next to the singular corner.)
-    r0 = (CORNER_SEED_DISTANCE if corner_field is not None else SEED_DISTANCE) * width
+    r0 = (CORNER_SEED_DISTANCE if corner_field is not None else SEED_DISTANCE / closer) * width
     top_corner = on == "wall" and vertex[0] == hopper.geo.x_top
     if corner_field is None and top_corner and law.unit_weight > 0.0:
         # the surcharge dominates gravity only within q0/(rho g) of the corner
@@ -1091,6 +1135,8 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             "min_type_margin_deg": float(np.degrees(np.min(margins))),
             **velocity_items,
         })
+        if "seed_refinement" in info:  # the region below was marched on a finer seed (_refine_after)
+            discontinuities[-1]["seed_refinement"] = info["seed_refinement"]
         if "weak_jump" in info:  # a weak jump taken as the characteristic (_weak_vertex_region)
             discontinuities[-1]["weak_jump_deg"] = math.degrees(info["weak_jump"])
     for item, info in zip(discontinuities, solution.get("lines", [])):
