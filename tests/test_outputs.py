@@ -57,25 +57,31 @@ def test_field_vtu_reads_back_with_every_node_field(which, request, tmp_path):
     index = mesh.point_data["field_index"]
     nodes = index >= 0
     np.testing.assert_array_equal(index[nodes], np.arange(count))  # the nodes first, in order
-    np.testing.assert_array_equal(mesh.points[nodes, 0], f["y"])
-    np.testing.assert_array_equal(mesh.points[nodes, 1], f["x"])
-    expected = ["x", "y", "p", "psi", "region", "alpha_line", "beta_line", "generation", "boundary",
-                "below_outlet", "sigma_xx", "sigma_yy", "sigma_xy"]
+    # for viewing: float32 points and values (the exact record is field.npz, float64)
+    assert mesh.points.dtype == np.float32
+    np.testing.assert_array_equal(mesh.points[nodes, 0], f["y"].astype(np.float32))
+    np.testing.assert_array_equal(mesh.points[nodes, 1], f["x"].astype(np.float32))
+    expected = ["p", "psi", "region", "alpha_line", "beta_line", "generation", "boundary",
+                "below_outlet", "field_index", "sigma_xx", "sigma_yy", "sigma_xy"]
     if which == "discharge":
-        expected += ["u", "v", "work_rate", "strain_rate", "velocity"]
-    else:
-        assert "u" not in mesh.point_data
+        expected += ["work_rate", "strain_rate", "velocity"]
+    # no array that others hold: x, y are the points, u, v the vector velocity
+    assert sorted(mesh.point_data) == sorted(expected)
     for name in expected:
-        assert name in mesh.point_data, name
+        values = mesh.point_data[name]
+        assert values.dtype in (np.float32, np.int32, np.uint8), (name, values.dtype)
         if name in f:
-            np.testing.assert_array_equal(mesh.point_data[name][nodes], np.asarray(f[name]).astype(
-                mesh.point_data[name].dtype), err_msg=name)
+            np.testing.assert_array_equal(values[nodes], np.asarray(f[name]).astype(values.dtype), err_msg=name)
+    head = (folder / "field.vtu").read_text(encoding="ascii")
+    assert re.search(r'<DataArray type="Int32" Name="connectivity"', head)  # meshio reads it back as int64
     # compression positive: sigma_xx + sigma_yy = 2 p and the deviator has radius p sin(phi)
-    data = mesh.point_data
+    # (to float32 precision)
+    data = {k: v.astype(float) for k, v in mesh.point_data.items()}
+    scale = float(np.max(data["p"]))
     sin_phi = math.sin(math.radians(result.inputs["phi"]))
-    np.testing.assert_allclose(data["sigma_xx"] + data["sigma_yy"], 2.0 * data["p"], rtol=1e-12)
+    np.testing.assert_allclose(data["sigma_xx"] + data["sigma_yy"], 2.0 * data["p"], rtol=1e-6, atol=1e-6 * scale)
     np.testing.assert_allclose(np.hypot(0.5 * (data["sigma_xx"] - data["sigma_yy"]), data["sigma_xy"]),
-                               sin_phi * data["p"], rtol=1e-12)
+                               sin_phi * data["p"], rtol=1e-6, atol=1e-6 * scale)
     # both normal stresses are at least p (1 - sin phi): positive (compression) wherever p > 0,
     # which is everywhere but the free surface's corner (this assert once passed whenever the
     # surcharge was 0, that is for the discharge run, without looking)
@@ -83,12 +89,30 @@ def test_field_vtu_reads_back_with_every_node_field(which, request, tmp_path):
     assert np.count_nonzero(loaded) > 0.99 * np.count_nonzero(nodes)
     assert np.all(data["sigma_yy"][loaded] > 0.0) and np.all(data["sigma_xx"][loaded] > 0.0)
     if which == "discharge":
-        np.testing.assert_array_equal(data["velocity"][nodes, :2], np.column_stack([f["v"], f["u"]]))
+        np.testing.assert_array_equal(mesh.point_data["velocity"][nodes, :2],
+                                      np.column_stack([f["v"], f["u"]]).astype(np.float32))
     # the extra points are the lines' plus-side nodes, in the region above each line
     lines = result.summary["discontinuities"]
     assert np.count_nonzero(~nodes) <= sum(line["nodes"] for line in lines)
-    for k in np.unique(data["region"][~nodes]):
+    for k in np.unique(mesh.point_data["region"][~nodes]):
         assert f"disc{k}_x" in f
+
+
+def test_field_vtu_is_compressed_and_agrees_with_field_npz_to_float32(folder, discharge):
+    text = (folder / "field.vtu").read_bytes()[:2000]
+    assert b'compressor="vtkZLibDataCompressor"' in text
+    mesh = meshio.read(folder / "field.vtu")
+    with np.load(folder / "field.npz") as npz:
+        assert all(npz[k].dtype == np.float64 for k in ("x", "y", "p", "psi", "u", "v"))  # the exact record
+        nodes = mesh.point_data["field_index"] >= 0
+        for name, values in (("p", mesh.point_data["p"]), ("psi", mesh.point_data["psi"]),
+                             ("u", mesh.point_data["velocity"][:, 1]), ("v", mesh.point_data["velocity"][:, 0]),
+                             ("y", mesh.points[:, 0]), ("x", mesh.points[:, 1])):
+            exact = npz[name]
+            # float32 rounding: half an ulp, 2**-24 relative
+            np.testing.assert_allclose(values[nodes].astype(float), exact, rtol=2.0**-24, atol=0.0, err_msg=name)
+    lines = meshio.read(folder / "disc.vtu")
+    assert lines.points.dtype == np.float32 and lines.point_data["p_plus"].dtype == np.float32
 
 
 @pytest.mark.parametrize("which", ["discharge", "filling", "filling_fan"])
@@ -138,14 +162,14 @@ def test_disc_vtu_holds_the_lines(folder, discharge):
     for line in lines:
         sel = k == line["k"]
         f = discharge.field
-        np.testing.assert_array_equal(mesh.points[sel, 1], f[f"disc{line['k']}_x"])
+        np.testing.assert_array_equal(mesh.points[sel, 1], f[f"disc{line['k']}_x"].astype(np.float32))
         for name in ("eta", "p_plus", "psi_plus", "p_minus", "psi_minus", "u_plus", "v_minus"):
-            np.testing.assert_array_equal(mesh.point_data[name][sel], f[f"disc{line['k']}_{name}"])
+            np.testing.assert_array_equal(mesh.point_data[name][sel], f[f"disc{line['k']}_{name}"].astype(np.float32))
         # a segment joins consecutive nodes of one line
         seg_k = mesh.cell_data_dict["k"]["line"]
         assert np.all(k[segments[seg_k == line["k"]]] == line["k"])
         end = mesh.points[sel][-1]
-        assert end[1] == pytest.approx(line["end"][0]) and end[0] == pytest.approx(line["end"][1])
+        assert end[1] == pytest.approx(line["end"][0], rel=1e-6) and end[0] == pytest.approx(line["end"][1], rel=1e-6)
 
 
 def test_report_is_self_contained_and_shows_the_figures(folder, discharge):

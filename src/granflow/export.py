@@ -2,8 +2,9 @@
 
 * :func:`net_cells` -- the cells of the characteristic net of every region, from the node
   indices of ``field.npz`` alone (so a loaded result has them too);
-* :func:`net_mesh`, :func:`write_vtu` -- ``field.vtu`` (nets: quads and triangles, every node
-  field) and ``disc.vtu`` (the discontinuity lines as line cells, both sides' values);
+* :func:`net_mesh`, :func:`write_vtu` -- ``field.vtu`` (nets: quads and triangles, the node
+  fields but those other arrays hold, float32, compressed) and ``disc.vtu`` (the discontinuity
+  lines as line cells, both sides' values);
 * :class:`CellInterpolator` -- the fields anywhere inside, on those cells (for loaded results).
 
 The lines live in a file of their own because their points are not nodes of the nets: each line
@@ -16,7 +17,7 @@ that the cells cover the hopper.  :class:`CellInterpolator` reads a result on th
 
 Coordinates.  VTK points are ``(y, x, 0)``: ParaView's X axis is granflow's ``y`` (horizontal,
 from the axis), its Y axis granflow's ``x`` (vertical, up), so the half hopper stands upright in
-ParaView's default view.  The point data ``x`` and ``y`` hold granflow's coordinates, and the
+ParaView's default view (``coordsX`` is granflow's ``y``, ``coordsY`` its ``x``), and the
 vector ``velocity`` is ``(v, u, 0)`` in ParaView's frame.  Stresses are compression positive,
 as in every output: ``sigma_xx = p - q cos 2psi``, ``sigma_yy = p + q cos 2psi``,
 ``sigma_xy = -q sin 2psi``, ``q = p sin(phi)``.
@@ -27,6 +28,11 @@ meshio is imported only when a file is written.
 from __future__ import annotations
 
 import math
+import threading
+import zlib
+from contextlib import contextmanager
+from functools import partial
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -389,33 +395,101 @@ def net_mesh(result):
     return points, blocks, data, cell_data
 
 
-def write_vtu(result, folder):
+#: Point data of ``field.npz`` that ``field.vtu`` leaves out because other arrays hold them:
+#: ``x, y`` are the points, ``u, v`` the vector ``velocity``.
+VTU_DUPLICATES = ("x", "y", "u", "v")
+
+
+def _vtu_array(values):
+    """``values`` in the type ``field.vtu`` stores: float32 floats (the viewing precision; the
+    exact record is ``field.npz``), uint8 flags, int32 integers (the net indices, codes and
+    ``field_index`` are far below 2**31)."""
+    values = np.asarray(values)
+    if values.dtype.kind == "f":
+        return values.astype(np.float32)
+    if values.dtype.kind == "b" or values.dtype == np.uint8:
+        return values.astype(np.uint8)
+    return values.astype(np.int32)
+
+
+def _vtu_cells(blocks, points):
+    """Cell blocks with the narrowest connectivity type the points allow (int32 below 2**31)."""
+    kind = np.int32 if len(points) < 2**31 else np.int64
+    return [(name, np.asarray(cells, dtype=kind)) for name, cells in blocks]
+
+
+#: zlib level of the ParaView files.  Measured on the arrays of a default run's ``field.vtu``
+#: (12.0 MB float32): level 1 gives 4.68 MB in 0.15 s, the default 6 4.57 MB in 0.48 s, 9
+#: 4.56 MB in 1.38 s: level 1 keeps the write fast for 2.5 % more bytes.
+ZLIB_LEVEL = 1
+_ZLIB_LOCK = threading.Lock()
+
+
+@contextmanager
+def _zlib_level(level):
+    """meshio compresses at zlib's default level (6) and takes no level: for the duration of a
+    write its module's ``zlib`` is one whose ``compress`` has ``level`` (the lock keeps threads
+    of one process, dask workers', from restoring each other's swap); a meshio without that
+    module attribute keeps its default."""
+    import meshio.vtu._vtu as vtu
+
+    with _ZLIB_LOCK:
+        original = getattr(vtu, "zlib", None)
+        if original is not zlib:
+            yield
+            return
+        vtu.zlib = SimpleNamespace(compress=partial(zlib.compress, level=level), decompress=zlib.decompress)
+        try:
+            yield
+        finally:
+            vtu.zlib = original
+
+
+def _write_mesh(path, points, blocks, point_data, cell_data):
+    import meshio
+
+    mesh = meshio.Mesh(_vtu_array(points), _vtu_cells(blocks, points),
+                       point_data={k: _vtu_array(v) for k, v in point_data.items()},
+                       cell_data={k: [_vtu_array(c) for c in v] for k, v in cell_data.items()})
+    with _zlib_level(ZLIB_LEVEL):
+        mesh.write(path, file_format="vtu", compression="zlib")
+
+
+def write_vtu(result, folder, mesh=None):
     """Write ``field.vtu`` (nets) and, if the result has lines, ``disc.vtu`` into ``folder``.
+
+    Both files are for viewing (ParaView): float32 (points and float arrays), int32 integers,
+    compressed (zlib); ``field.npz`` is the exact record, in float64.
 
     ``field.vtu`` (:func:`net_mesh`): points ``(y, x, 0)``; cells: the quads and triangles of
     the nets and the triangles closing each region's gap to its downstream line, with the cell
-    data ``region``; point data: every per-node array of ``field.npz`` (``x, y, p, psi, region,
-    alpha_line, beta_line, generation, boundary, below_outlet`` and, in discharge, ``u, v,
-    work_rate, strain_rate``), ``field_index``, the stresses ``sigma_xx, sigma_yy, sigma_xy``
-    (Pa, compression positive) and the vector ``velocity``.
+    data ``region``.  Point data:
+
+    * ``p`` (Pa) and ``psi`` (rad), the solver's variables, and the stresses ``sigma_xx,
+      sigma_yy, sigma_xy`` (Pa, compression positive): derived from ``p, psi`` and ``phi``, but
+      what one colours a view by, and ``phi`` is not in the file;
+    * in discharge, the vector ``velocity`` ``(v, u, 0)`` and ``work_rate``, ``strain_rate``;
+    * ``region, alpha_line, beta_line, generation, boundary, below_outlet`` and ``field_index``
+      (the node's index in ``field.npz``, -1 for the added line points).
+
+    Left out as duplicates (:data:`VTU_DUPLICATES`): ``x, y`` (the points) and ``u, v`` (the
+    components of ``velocity``).
 
     ``disc.vtu``: the nodes of every line, one line cell per pair of consecutive nodes, cell
     data ``k`` (the line number); point data ``k``, ``x, y, eta`` and both sides' ``p, psi``
     (and ``u, v``): ``p_plus, psi_plus, p_minus, psi_minus ...``, as the ``disc{k}_*`` arrays of
-    ``field.npz``.
-    """
-    import meshio
+    ``field.npz``.  (Here ``u, v`` stay: each side's are two of the few arrays of a line.)
 
-    points, blocks, data, cell_data = net_mesh(result)
-    # binary, uncompressed: deflate halves the file (37 -> 18 MB by default) but took 0.9 s, a
-    # quarter of a fresh default run
-    meshio.Mesh(points, blocks, point_data=data, cell_data=cell_data).write(f"{folder}/field.vtu", file_format="vtu",
-                                                                            compression=None)
+    ``mesh``: the :func:`net_mesh` of ``result`` if already built (it is also what the figures
+    read the fields on).
+    """
+    points, blocks, data, cell_data = mesh if mesh is not None else net_mesh(result)
+    kept = {name: values for name, values in data.items() if name not in VTU_DUPLICATES}
+    _write_mesh(f"{folder}/field.vtu", points, blocks, kept, cell_data)
     lines = line_data(result)
     if lines is not None:
         pts, segs, k, line_point_data = lines
-        meshio.Mesh(pts, [("line", segs)], point_data=line_point_data, cell_data={"k": [k]}).write(
-            f"{folder}/disc.vtu", file_format="vtu", compression=None)
+        _write_mesh(f"{folder}/disc.vtu", pts, [("line", segs)], line_point_data, {"k": [k]})
 
 
 class CellInterpolator:
@@ -426,12 +500,15 @@ class CellInterpolator:
     of the region containing it, and the values there are interpolated linearly.  ``psi`` is
     read through ``cos 2psi`` and ``sin 2psi``, which are continuous where ``psi`` wraps from
     ``pi`` to 0 (on the axis in discharge).  Points in no triangle get NaN.
+
+    ``mesh``: the :func:`net_mesh` of ``result`` if already built (:meth:`HopperResult.save`
+    builds it once for ``field.vtu`` and the figures).
     """
 
-    def __init__(self, result):
+    def __init__(self, result, mesh=None):
         from scipy.spatial import cKDTree
 
-        points, blocks, data, cell_data = net_mesh(result)
+        points, blocks, data, cell_data = mesh if mesh is not None else net_mesh(result)
         self.yx = points[:, :2]
         self.data = data
         triangles, regions = [], []

@@ -340,8 +340,11 @@ def figure_names(result):
     return [name for name in FIGURES if name != "velocity.png" or "u" in result.field]
 
 
-def save_figures(result, folder, dpi=DPI):
-    """Write the figures of :func:`figure_names` into ``folder``; returns their names."""
+def save_figures(result, folder, dpi=DPI, mesh=None):
+    """Write the figures of :func:`figure_names` into ``folder``; returns their names.
+
+    ``mesh``: the :func:`granflow.export.net_mesh` of ``result`` if already built.
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -350,7 +353,7 @@ def save_figures(result, folder, dpi=DPI):
     from .export import CellInterpolator
 
     names = figure_names(result)
-    cells = CellInterpolator(result)  # one for the stress and the velocity figures
+    cells = CellInterpolator(result, mesh=mesh)  # one for the stress and the velocity figures
     for name in names:
         ax = DRAW[name](result, cells=cells) if name in ("stress.png", "velocity.png") else DRAW[name](result)
         ax.figure.savefig(f"{folder}/{name}", dpi=dpi)

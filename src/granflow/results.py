@@ -13,6 +13,9 @@ A results folder holds
 * ``report.html`` -- one self-contained page with the figures and the key numbers
   (:mod:`granflow.report`); without figures it holds the tables only.
 
+A sweep's case folder may be kept lean (``keep`` of :meth:`HopperResult.save`, :data:`KEEP`):
+``summary.json`` alone, or with ``wall.csv``.
+
 The folder is written whole or not at all: everything goes to a hidden staging folder beside it
 that replaces the target only when complete (:func:`granflow.outdir.staged`).  :func:`load`
 reads ``summary.json``, ``wall.csv`` and ``field.npz`` back (the other files are derived from
@@ -29,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import GranflowError, NumericalError
+from .errors import GranflowError, NumericalError, ParameterError
 
 WALL_COLUMNS = ("x", "y", "s", "sigma_n", "tau", "u_t", "region")
 
@@ -64,7 +67,7 @@ class HopperResult:
     #: The solver's internal objects (nets, lines); not saved, ``None`` after :func:`load`.
     solution: dict | None = dataclass_field(default=None, repr=False, compare=False)
 
-    def save(self, path, figures=True) -> Path:
+    def save(self, path, figures=True, keep="all") -> Path:
         """Write the results folder ``path`` atomically, replacing an existing one whole.
 
         Only a missing or empty folder or a granflow results folder is replaced; anything else
@@ -72,28 +75,51 @@ class HopperResult:
         exchange and the clean-up of what killed runs left).
 
         ``figures=False`` skips the PNG figures (:mod:`granflow.plotting`); ``report.html`` is
-        then written with the tables only.  Returns the folder's ``Path``.
+        then written with the tables only.  ``keep`` (:data:`KEEP`) says which files are
+        written at all: ``"all"`` the whole folder, ``"tables"`` only ``summary.json`` and
+        ``wall.csv``, ``"summary"`` only ``summary.json`` (a sweep's lean case folders; the
+        others are not written, rather than written and deleted).  Returns the folder's ``Path``.
         """
         from .outdir import staged
 
+        check_keep(keep)
         with staged(path) as staging:
-            # uncompressed: float fields shrink by a third at most, and compression costs 30 times the write
-            np.savez(staging / "field.npz", **self.field)
-            _write_csv(staging / "wall.csv", self.wall, [c for c in WALL_COLUMNS if c in self.wall])
-            from .export import write_vtu
-            from .report import write_report
-
-            write_vtu(self, staging)
-            names = []
-            if figures:
-                from .plotting import save_figures
-
-                names = save_figures(self, staging)
-            write_report(self.summary, staging, names)
+            if keep != "summary":
+                _write_csv(staging / "wall.csv", self.wall, [c for c in WALL_COLUMNS if c in self.wall])
+            if keep == "all":
+                self._write_fields(staging, figures)
             with open(staging / "summary.json", "w", encoding="utf-8") as fh:
                 json.dump(self.summary, fh, indent=2, allow_nan=False)
                 fh.write("\n")
         return Path(path)
+
+    def _write_fields(self, staging, figures):
+        """``field.npz``, the ParaView files, the figures (if ``figures``) and ``report.html``."""
+        from .export import net_mesh, write_vtu
+        from .report import write_report
+
+        # uncompressed: float fields shrink by a third at most, and compression costs 30 times the write
+        np.savez(staging / "field.npz", **self.field)
+        mesh = net_mesh(self)  # once, for field.vtu and the figures
+        write_vtu(self, staging, mesh=mesh)
+        names = []
+        if figures:
+            from .plotting import save_figures
+
+            names = save_figures(self, staging, mesh=mesh)
+        write_report(self.summary, staging, names)
+
+
+#: What a results folder keeps (``granflow sweep --keep``), and the files each choice writes.
+KEEP = {"summary": ("summary.json",), "tables": ("summary.json", "wall.csv"),
+        "all": ("summary.json", "wall.csv", "field.npz", "field.vtu", "report.html")}
+
+
+def check_keep(keep) -> str:
+    """``keep`` if it is one of :data:`KEEP`, else a ``ParameterError`` naming ``keep``."""
+    if keep not in KEEP:
+        raise ParameterError("keep", f"must be one of {', '.join(KEEP)}, got {keep!r}")
+    return keep
 
 
 def _write_csv(path, columns, names):
@@ -121,6 +147,10 @@ def load(path) -> HopperResult:
         raise GranflowError(f"{str(folder)!r} is not a complete granflow results folder (no summary.json)")
     with open(summary_file, encoding="utf-8") as fh:
         summary = json.load(fh)
+    missing = [name for name in ("field.npz", "wall.csv") if not (folder / name).is_file()]
+    if missing:  # a sweep's case folder kept lean (--keep summary or tables)
+        raise GranflowError(f"{str(folder)!r} holds no {' and no '.join(missing)} (a sweep case kept with --keep "
+                            "summary or tables): only its summary.json can be read")
     with np.load(folder / "field.npz") as data:
         field_arrays = {k: data[k] for k in data.files}
     with open(folder / "wall.csv", newline="", encoding="utf-8") as fh:
