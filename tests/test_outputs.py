@@ -276,18 +276,40 @@ def test_every_figure_has_title_units_and_legend(name, discharge):
     plt.close(fig)
 
 
-def test_mesh_draws_both_families_and_the_lines_thick(discharge):
-    ax = plotting.plot_mesh(discharge)
+def test_mesh_draws_both_families_and_the_lines_thick(discharge, tmp_path):
+    import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
 
-    nets = [c for c in ax.collections if isinstance(c, LineCollection)]
-    assert len(nets) == 4  # alpha and beta, and their mirror images
+    ax = plotting.plot_mesh(discharge, max_lines=None)
+    # a bounded number of artists, however many segments: one Line2D per colour of the net (the
+    # mirror image of an alpha line is a beta line), the legend's two, the thick lines and
+    # their images, the outline's four; no collections of segments
+    assert not [c for c in ax.collections if isinstance(c, LineCollection)]
+    k = len(discharge.summary["discontinuities"])
+    assert len(ax.get_lines()) == 2 + 2 + 2 * k + 4
     thick = [line for line in ax.get_lines() if line.get_linewidth() > 2.0]
-    assert len(thick) == 2 * len(discharge.summary["discontinuities"])
+    assert len(thick) == 2 * k and all(line.get_color() == "k" for line in thick)
+    net = [line for line in ax.get_lines() if line.get_linewidth() == 0.4]
+    assert [line.get_color() for line in net] == ["tab:blue", "tab:orange"]
+    # the polylines hold every segment of the net once (and its mirror image), nothing else
     segments = plotting.net_segments(discharge)
     assert len(segments["alpha"]) > 100 and len(segments["beta"]) > 100
+    for line, (family, other) in zip(net, (("alpha", "beta"), ("beta", "alpha"))):
+        yx = np.column_stack([line.get_xdata(), line.get_ydata()])
+        ok = np.isfinite(yx).all(axis=1)
+        joined = ok[1:] & ok[:-1]
+        drawn = np.stack([yx[:-1][joined], yx[1:][joined]], axis=1)
+        mirrored = segments[other] * np.array([-1.0, 1.0])
+        expected = np.concatenate([segments[family], mirrored])
+        assert len(drawn) == len(expected)
+        key = lambda s: np.unique(np.round(s.reshape(len(s), -1), 12), axis=0)  # noqa: E731
+        np.testing.assert_array_equal(key(drawn), key(expected))
+        assert np.count_nonzero(~ok) < 0.2 * len(expected)  # polylines, not one per segment
+    plt.close(ax.figure)
     thinned = plotting.net_segments(discharge, max_lines=5)
     assert len(thinned["alpha"]) < len(segments["alpha"])
+    assert plotting.save_figures(discharge, tmp_path) == plotting.figure_names(discharge)
+    assert all((tmp_path / name).stat().st_size > 10_000 for name in plotting.figure_names(discharge))
 
 
 def test_stress_crosses_are_perpendicular_and_scaled_by_the_principal_stresses(discharge):

@@ -95,6 +95,27 @@ def _kept(index, count, max_lines):
     return (index % step == 0) | (index == count - 1)
 
 
+def _net_pairs(result, max_lines=None):
+    """Per family, the node numbers ``(start, end)`` of each segment of the net, in order along
+    each line (an alpha line ``a`` runs to growing ``b``, a beta line ``b`` to falling ``a``)."""
+    from .export import region_indices
+
+    f = result.field
+    out = {"alpha": [], "beta": []}
+    for region, index in region_indices(f).items():
+        sel = index.nodes  # sorted by (a, b)
+        a, b = f["alpha_line"][sel].astype(np.int64), f["beta_line"][sel].astype(np.int64)
+        for family, own, other, nb in (("alpha", a, b, index.find(a, b + 1)), ("beta", b, a, index.find(a - 1, b))):
+            ok = nb >= 0
+            if max_lines is not None:
+                lo, hi = int(own.min()), int(own.max())
+                ok &= _kept(own - lo, hi - lo + 1, max_lines)
+            order = np.lexsort((-other[ok], own[ok])) if family == "beta" else slice(None)
+            out[family].append((sel[ok][order], nb[ok][order]))
+    return {k: (np.concatenate([s for s, _ in v]), np.concatenate([e for _, e in v])) if v else
+            (np.empty(0, np.int64), np.empty(0, np.int64)) for k, v in out.items()}
+
+
 def net_segments(result, max_lines=None):
     """Segments of the characteristic net: ``{"alpha": (n, 2, 2), "beta": (m, 2, 2)}`` in ``(y, x)``.
 
@@ -102,42 +123,53 @@ def net_segments(result, max_lines=None):
     ``max_lines`` only about that many lines of each family and region are kept (evenly in
     index; the net's own grading, dense next to each vertex, stays visible).
     """
-    from .export import region_indices
-
     f = result.field
-    out = {"alpha": [], "beta": []}
-    for region, index in region_indices(f).items():
-        sel = index.nodes
-        a, b = f["alpha_line"][sel].astype(np.int64), f["beta_line"][sel].astype(np.int64)
-        for family, own, other, nb in (("alpha", a, b, index.find(a, b + 1)), ("beta", b, a, index.find(a - 1, b))):
-            ok = nb >= 0
-            if max_lines is not None:
-                lo, hi = int(own.min()), int(own.max())
-                ok &= _kept(own - lo, hi - lo + 1, max_lines)
-            start, end = sel[ok], nb[ok]
-            out[family].append(np.stack([np.column_stack([f["y"][start], f["x"][start]]),
-                                         np.column_stack([f["y"][end], f["x"][end]])], axis=1))
-    return {k: np.concatenate(v) if v else np.empty((0, 2, 2)) for k, v in out.items()}
+    out = {}
+    for family, (start, end) in _net_pairs(result, max_lines).items():
+        out[family] = np.stack([np.column_stack([f["y"][start], f["x"][start]]),
+                                np.column_stack([f["y"][end], f["x"][end]])], axis=1)
+    return out
+
+
+def net_polylines(result, max_lines=None):
+    """The segments of :func:`net_segments` joined into polylines: ``{family: (k, 2)}`` in
+    ``(y, x)``, one row per vertex, consecutive segments of a line sharing their vertex and a
+    row of NaN between two polylines (matplotlib draws one such array as one ``Line2D``, far
+    faster than tens of thousands of separate segments)."""
+    f = result.field
+    out = {}
+    for family, (start, end) in _net_pairs(result, max_lines).items():
+        # a segment continues the polyline if it starts where the previous one ended
+        new = np.ones(len(start), dtype=bool)
+        new[1:] = start[1:] != end[:-1]
+        rows = np.column_stack([np.full(len(start), -1), start, end])  # -1: the NaN row
+        take = np.column_stack([new, new, np.ones(len(start), dtype=bool)])
+        take[:1, 0] = False  # no NaN before the first polyline
+        nodes = rows[take]
+        yx = np.column_stack([f["y"][np.maximum(nodes, 0)], f["x"][np.maximum(nodes, 0)]])
+        yx[nodes < 0] = np.nan
+        out[family] = yx
+    return out
 
 
 def plot_mesh(result, ax=None, mirror=True, max_lines=36):
     """The characteristic net of every region with the discontinuities drawn thick (figure 4).
 
     Mirrored to the full hopper if ``mirror`` (the mirror image of an alpha line is a beta
-    line); at most about ``max_lines`` lines of each family per region (``None``: all).
+    line, drawn in the beta colour); at most about ``max_lines`` lines of each family per
+    region (``None``: all).  Each colour is one ``Line2D`` of NaN-separated polylines
+    (:func:`net_polylines`).
     """
-    from matplotlib.collections import LineCollection
-
     ax = _axes(ax, figsize=(7.0, 8.0) if mirror else (6.0, 8.0))
     colours = {"alpha": "tab:blue", "beta": "tab:orange"}
-    mirrored_family = {"alpha": "beta", "beta": "alpha"}
-    segments = net_segments(result, max_lines)
-    for family, segs in segments.items():
-        ax.add_collection(LineCollection(segs, colors=colours[family], linewidths=0.4))
+    lines = net_polylines(result, max_lines)
+    for family, other in (("alpha", "beta"), ("beta", "alpha")):
+        parts = [lines[family]]
         if mirror:
-            image = segs.copy()
-            image[:, :, 0] *= -1.0
-            ax.add_collection(LineCollection(image, colors=colours[mirrored_family[family]], linewidths=0.4))
+            image = lines[other] * np.array([-1.0, 1.0])
+            parts += [np.full((1, 2), np.nan), image]
+        yx = np.concatenate(parts)
+        ax.plot(yx[:, 0], yx[:, 1], color=colours[family], lw=0.4)
     ax.plot([], [], color=colours["alpha"], lw=1, label="alpha characteristics")
     ax.plot([], [], color=colours["beta"], lw=1, label="beta characteristics")
     _draw_lines(ax, result, mirror=mirror, lw=2.4)
