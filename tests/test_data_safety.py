@@ -354,8 +354,8 @@ def _alive(pid):
 def test_a_killed_sweep_leaves_no_worker_and_a_valid_table(signum, tmp_path):
     out = tmp_path / "sw"
     args = [sys.executable, "-m", "granflow", "sweep", "--top", "radial", "--resolution", "40", "--phi-w",
-            "4:13:1", "--jobs", "2", "--no-figures", "--no-overlay", "--out", str(out)]
-    # output to files: a worker that outlives the sweep would hold pipes open
+            "4:13:1", "--jobs", "2", "--keep", "all", "--no-figures", "--no-overlay", "--out", str(out)]
+    # --keep all: the folders are loaded whole below; output to files: a worker that outlives the sweep would hold pipes open
     log = tmp_path / "stderr.txt"
     with open(log, "w") as err:
         process = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=err, start_new_session=True)

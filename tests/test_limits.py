@@ -130,14 +130,43 @@ def test_a_sweep_prints_its_disk_estimate_and_refuses_one_that_does_not_fit(tmp_
     assert not (tmp_path / "s").exists()
 
 
-@pytest.mark.parametrize("figures", [False, True])
-def test_the_disk_estimate_of_a_case_is_from_above(tmp_path, figures):
-    problem = HopperProblem(resolution=12)
-    granflow.solve_hopper(problem).save(tmp_path / "x", figures=figures)
-    written = sum(p.stat().st_size for p in (tmp_path / "x").iterdir())
-    per_n2, measured = limits.sweep_nodes_per_n2([problem])
-    estimate = limits.sweep_disk_bytes([problem], figures, per_n2)
-    assert measured and written <= estimate < 1.3 * written, (written, estimate)
+@pytest.mark.parametrize("keep, figures", [("summary", False), ("tables", False), ("all", False), ("all", True)])
+def test_the_disk_estimate_of_a_case_is_from_above(tmp_path, keep, figures):
+    """What each --keep writes, against its estimate: the default case within 30 %, the
+    radial top (no lines, a short wall) and the filling state from above and within 2x."""
+    for inputs, factor in (({}, 1.3), ({"top": "radial"}, 2.0), ({"state": "filling", "surcharge": 1000.0}, 2.0)):
+        problem = HopperProblem.from_inputs(resolution=12, **inputs)
+        folder = granflow.solve_hopper(problem).save(tmp_path / f"x{len(inputs)}{keep}{figures}", figures=figures,
+                                                     keep=keep)
+        written = sum(p.stat().st_size for p in folder.iterdir())
+        found, measured = limits.sweep_sample([problem])
+        estimate = limits.sweep_disk_bytes([problem], figures, found, keep)
+        assert measured and written <= estimate < factor * written, (inputs, written, estimate)
+
+
+def test_the_disk_estimate_scales_with_the_resolution_as_what_is_kept(tmp_path):
+    """summary.json does not grow with the resolution, wall.csv like it, the fields like its
+    square: the estimates at resolution 24 from the sample at 12 are from above and close."""
+    problem = HopperProblem(resolution=24)
+    result = granflow.solve_hopper(problem)
+    found, _ = limits.sweep_sample([problem])  # pre-solved at 12
+    for keep in ("summary", "tables", "all"):
+        folder = result.save(tmp_path / keep, figures=False, keep=keep)
+        written = sum(p.stat().st_size for p in folder.iterdir())
+        estimate = limits.case_disk_bytes(problem, False, found, keep)
+        assert written <= estimate < 1.3 * written, (keep, written, estimate)
+
+
+def test_the_disk_line_says_what_is_kept(tmp_path, capsys):
+    problems = [HopperProblem.from_inputs(top="radial", resolution=6, phi_w=w) for w in (5.0, 10.0)]
+    lines = []
+    for keep in ("summary", "tables", "all"):
+        need = limits.check_sweep(problems, tmp_path, figures=True, workers=1, echo=lines.append, keep=keep)
+        assert need == limits.sweep_disk_bytes(problems, True, limits.sweep_sample(problems)[0], keep)
+    assert "keeping summary.json," in lines[0] and "keeping summary.json and wall.csv," in lines[1]
+    assert "keeping every file," in lines[2]
+    sizes = [limits.sweep_disk_bytes(problems, True, limits.sweep_sample(problems)[0], k) for k in limits.KEEP_WORDS]
+    assert sizes[0] < 10_000 < sizes[1] < 50_000 < 1_000_000 < sizes[2]
 
 
 # --------------------------------------------------------------------------------------------

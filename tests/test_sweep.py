@@ -14,6 +14,7 @@ from granflow.errors import ConfigError
 from granflow.sweep import RESULT_COLUMNS, build_cases, parse_values
 
 OPTIONS = config.options_by_name(config.HOPPER_OPTIONS)
+OPTIONS_SWEEP = config.options_by_name(config.SWEEP_RUN_OPTIONS)
 # radial top, coarse net: each case solves in well under a second
 FAST = ["--top", "radial", "--resolution", "6"]
 
@@ -91,7 +92,8 @@ def test_grid_is_the_cartesian_product_with_named_folders():
 def test_sweep_in_process_writes_cases_table_and_overlay(tmp_path, capsys):
     out = tmp_path / "sw"
     # phi_w = 25 cannot be run with a radial top (the arc is characteristic): a failed case
-    code = main(["sweep", *FAST, "--phi-w", "5,11.5,25", "--theta-w", "20,23", "--jobs", "1", "--out", str(out)])
+    code = main(["sweep", *FAST, "--phi-w", "5,11.5,25", "--theta-w", "20,23", "--jobs", "1", "--keep", "all",
+                 "--out", str(out)])
     text = capsys.readouterr().out
     assert code == 0
     assert "6 case(s): 4 ok, 2 failed; ran 6, skipped 0 finished" in text
@@ -156,6 +158,107 @@ def test_interrupted_sweep_rerun_recomputes_only_the_unfinished_cases(tmp_path, 
     # a finished case with other inputs (here the inlet velocity) is not taken for this one
     assert main(args + ["--inlet-velocity", "0.2"]) == 0
     assert "ran 3, skipped 0 finished" in capsys.readouterr().out
+
+
+FULL_FOLDER = {"summary.json", "wall.csv", "field.npz", "field.vtu", "report.html"}  # radial top: no lines, no disc.vtu
+
+
+@pytest.mark.parametrize("keep, files", [
+    ("summary", {"summary.json"}),
+    ("tables", {"summary.json", "wall.csv"}),
+    ("all", FULL_FOLDER | {"mesh.png", "stress.png", "velocity.png", "wall_pressure.png"}),
+    (None, {"summary.json", "wall.csv"}),  # the default: tables
+])
+def test_keep_chooses_the_files_of_each_case_folder(keep, files, tmp_path, capsys):
+    from granflow.outdir import is_results_folder
+
+    out = tmp_path / "sw"
+    args = ["sweep", *FAST, "--phi-w", "5,10", "--jobs", "1", "--out", str(out)]
+    assert main(args + (["--keep", keep] if keep else [])) == 0
+    text = capsys.readouterr().out
+    words = {"summary": "keeping summary.json,", "all": "keeping every file,"}.get(keep, "keeping summary.json and wall.csv,")
+    assert text.startswith("estimated disk use: ") and words in text.splitlines()[0]
+    cases = sorted(p for p in out.iterdir() if p.is_dir())
+    assert len(cases) == 2
+    for folder in cases:
+        assert {p.name for p in folder.iterdir()} == files, folder.name
+        assert is_results_folder(folder)  # summary.json with granflow_version: replaceable on a rerun
+    assert [r["status"] for r in read_csv(out / "sweep.csv")] == ["ok", "ok"]
+    # the overlay is drawn from the cases' wall.csv: not with --keep summary, which says so
+    assert (out / "sweep_wall_pressure.png").is_file() == (keep != "summary")
+    if keep == "summary":
+        assert "sweep_wall_pressure.png not drawn: the case folders keep no wall.csv (--keep summary)" in text
+        assert "wall pressures drawn" not in text
+
+
+def test_a_lean_case_writes_no_field_files_at_all(tmp_path, monkeypatch):
+    """keep summary or tables: the fields, ParaView files and figures are never written (not
+    written and then deleted)."""
+    import numpy as np
+
+    from granflow import export, plotting, sweep
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("written although the case keeps the tables only")
+
+    for target, name in ((np, "savez"), (export, "write_vtu"), (export, "net_mesh"), (plotting, "save_figures")):
+        monkeypatch.setattr(target, name, forbidden)
+    inputs = {"top": "radial", "resolution": 6, "phi_w": 5.0}
+    for keep in ("summary", "tables"):
+        row = sweep.run_case(inputs, str(tmp_path / keep), figures=True, keep=keep)
+        assert row["status"] == "ok", row
+    assert {p.name for p in (tmp_path / "tables").iterdir()} == {"summary.json", "wall.csv"}
+    assert sweep.run_case(inputs, str(tmp_path / "all"), keep="all")["status"].startswith("AssertionError")
+
+
+def test_a_rerun_that_keeps_more_recomputes_the_cases(tmp_path, capsys):
+    out = tmp_path / "sw"
+    args = ["sweep", *FAST, "--phi-w", "5,10", "--jobs", "1", "--no-overlay", "--no-figures", "--out", str(out)]
+    assert main(args + ["--keep", "summary"]) == 0
+    assert main(args) == 0  # tables: wall.csv is missing, so the cases are not finished
+    assert "ran 2, skipped 0 finished" in capsys.readouterr().out
+    assert main(args + ["--keep", "summary"]) == 0  # keeping less: the folders are finished as they are
+    assert "ran 0, skipped 2 finished" in capsys.readouterr().out
+    assert main(args + ["--keep", "all"]) == 0
+    assert "ran 2, skipped 0 finished" in capsys.readouterr().out
+    for folder in (p for p in out.iterdir() if p.is_dir()):
+        assert {p.name for p in folder.iterdir()} == FULL_FOLDER
+
+
+def test_a_bad_keep_is_refused_naming_keep(tmp_path, capsys):
+    from granflow.errors import ParameterError
+    from granflow.results import KEEP
+    from granflow.sweep import run_sweep
+
+    assert OPTIONS_SWEEP["keep"].choices == tuple(KEEP)
+    cases = build_cases({"top": "radial", "resolution": 6}, {"phi_w": [5.0]})
+    with pytest.raises(ParameterError) as info:
+        run_sweep(cases, tmp_path / "api", keep="fields")
+    assert info.value.name == "keep" and "summary, tables, all" in str(info.value)
+    assert not (tmp_path / "api").exists()
+    with pytest.raises(SystemExit) as exit_info:  # argparse's choices: exit status 2
+        main(["sweep", *FAST, "--keep", "fields", "--out", str(tmp_path / "cli")])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--keep" in err[0] and "'summary', 'tables', 'all'" in err[0]
+    cfg = tmp_path / "sweep.toml"
+    cfg.write_text('keep = "fields"\n')
+    assert main(["sweep", *FAST, "--config", str(cfg), "--out", str(tmp_path / "cfg")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["granflow: error: config key 'keep' must be one of summary, tables, all, got 'fields'"]
+    cfg.write_text('keep = "summary"\njobs = 1\nphi_w = [5]\n')
+    assert main(["sweep", *FAST, "--config", str(cfg), "--no-overlay", "--out", str(tmp_path / "cfg")]) == 0
+    assert {p.name for p in (tmp_path / "cfg" / "phi_w=5,resolution=6,top=radial").iterdir()} == {"summary.json"}
+    assert not (tmp_path / "cli").exists() and not list((tmp_path / "cfg").glob("*.toml"))
+
+
+def test_a_lean_folder_is_not_loaded_as_a_full_result(tmp_path):
+    import granflow
+    from granflow.errors import GranflowError
+
+    folder = granflow.solve_hopper(top="radial", resolution=6, phi_w=5.0).save(tmp_path / "c", keep="tables")
+    with pytest.raises(GranflowError, match="holds no field.npz"):
+        granflow.load(folder)
 
 
 def test_sweep_config_file_and_command_line(tmp_path, capsys):

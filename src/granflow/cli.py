@@ -54,10 +54,12 @@ def build_parser() -> argparse.ArgumentParser:
     swp = sub.add_parser("sweep", help="solve a grid of hopper cases (lists and ranges of any hopper option)",
                          description="Solve every combination (Cartesian product) of the values given to the "
                          "hopper options, each as a list 5,11.5,20, a range start:stop:step (stop included "
-                         "when it lies on the grid) or one value. Each case is written to OUT/<swept "
-                         "values>/ like granflow hopper; OUT/sweep.csv has one row per case and "
-                         "OUT/sweep_wall_pressure.png overlays the wall pressures. Finished cases (their "
-                         "summary.json exists with the same inputs) are skipped on a rerun.")
+                         "when it lies on the grid) or one value. Each case is solved like granflow hopper into "
+                         "OUT/<swept values>/, which keeps summary.json and wall.csv (--keep tables, the "
+                         "default), summary.json only (--keep summary) or every file (--keep all); "
+                         "OUT/sweep.csv has one row per case and OUT/sweep_wall_pressure.png overlays the "
+                         "wall pressures. Finished cases (their summary.json exists with the same inputs, "
+                         "with the files --keep keeps) are skipped on a rerun.")
     swp.add_argument("--config", metavar="FILE", help="TOML file: hopper keys with a value, an array of "
                      "values or a text list/range (phi_w = [5, 10], theta_w = \"10:30:5\"), and the sweep's "
                      "own options")
@@ -281,8 +283,9 @@ def _cmd_sweep(args) -> int:
         problems.append(problem)
     check_sweep_out(values["out"], [case.name for case in cases], inputs=[args.config])  # before solving
     workers = None if values["scheduler"] else (jobs or os.cpu_count() or 1)
-    todo = [p for p, c in zip(problems, cases) if finished_row(c, Path(values["out"]) / c.name) is None]
-    check_sweep(todo, values["out"], figures=not values["no_figures"], workers=workers)
+    keep = values["keep"]
+    todo = [p for p, c in zip(problems, cases) if finished_row(c, Path(values["out"]) / c.name, keep) is None]
+    check_sweep(todo, values["out"], figures=not values["no_figures"], workers=workers, keep=keep)
     rough = [case for case in cases if _fully_rough_notice(case.inputs)]
     if rough:
         _say(f"granflow: notice: {len(rough)} case(s) with phi_w >= phi: the wall is fully rough (phi_w is "
@@ -290,7 +293,7 @@ def _cmd_sweep(args) -> int:
     print(f"sweep of {len(cases)} case(s) into {values['out']}/")
     report = run_sweep(cases, values["out"], jobs=jobs, scheduler=values["scheduler"],
                        figures=not values["no_figures"], overlay=not values["no_overlay"], echo=print,
-                       inputs=[args.config])
+                       inputs=[args.config], keep=keep)
     ok = len(cases) - len(report.failed)
     print(f"{len(cases)} case(s): {ok} ok, {len(report.failed)} failed; ran {len(report.ran)}, "
           f"skipped {len(report.skipped)} finished")

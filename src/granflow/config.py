@@ -108,7 +108,11 @@ SWEEP_RUN_OPTIONS = (
            note=" (default: the number of CPUs)"),
     Option("scheduler", str, None, "address of a running dask distributed scheduler (e.g. tcp://host:8786) "
            "to run the cases on, instead of local processes; --out must be on a file system the workers share"),
-    Option("no_figures", bool, False, "do not draw the figures of each case (the sweep overlay is still drawn)"),
+    Option("keep", str, "tables", "what each case folder keeps: summary = summary.json; tables = summary.json "
+           "and wall.csv; all = every file of granflow hopper (fields, ParaView files, figures, report); the other "
+           "files are not written", choices=("summary", "tables", "all")),
+    Option("no_figures", bool, False, "do not draw the figures of each case with --keep all (the sweep overlay "
+           "is still drawn)"),
     Option("no_overlay", bool, False, "do not draw sweep_wall_pressure.png"),
     Option("max_cases", int, 10_000, "refuse a sweep of more cases than this (a typo in a range "
            "multiplies the cases; the disk they need is estimated and checked before the start)", "", ">= 1"),

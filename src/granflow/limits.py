@@ -20,9 +20,12 @@ cgroup's limit, where one is set), else ``os.sysconf``.  Setting the environment
 the estimate does not see).
 
 **Sweeps.**  At most :data:`DEFAULT_MAX_CASES` cases unless ``--max-cases`` says more; the disk
-a sweep will write is estimated before it starts (:func:`sweep_disk_bytes`) from the bytes per
-node of a results folder (``field.npz`` 80, ``field.vtu`` 289, all files 370-392 bytes/node,
-measured at 1.5 M and 7.9 M nodes) and refused if it exceeds the free space.
+a sweep will write is estimated before it starts (:func:`sweep_disk_bytes`) from what its case
+folders keep (``--keep``): ``summary.json`` (a few kB, more with more lines), ``wall.csv``
+(rows growing like the resolution) and, with ``--keep all``, the fields (about 150 bytes per
+node: ``field.npz`` 80, ``field.vtu`` 31-65), the report and the figures; the sizes that depend
+on the geometry are measured on the pre-solves of a few of its cases (:func:`sweep_sample`).
+The sweep is refused if the estimate exceeds the free space.
 
 This module imports only the standard library at module level.
 """
@@ -32,6 +35,7 @@ from __future__ import annotations
 import math
 import os
 import shutil
+from dataclasses import dataclass
 
 from .errors import ParameterError
 
@@ -49,13 +53,21 @@ ESTIMATE_RESOLUTION = 12
 NODES_PER_N2_BOUND = 4000
 #: Nodes per ``resolution**2`` of the default case (resolution 12), used when no pre-solve works.
 DEFAULT_NODES_PER_N2 = 225
-#: Bytes a results folder takes per node (field.npz, field.vtu, disc.vtu, wall.csv; measured 370 at
-#: 0.5-8 M nodes, 392 at 32 000, where the lines and the wall, growing like the resolution, weigh more).
-DISK_BYTES_PER_NODE = 400
-#: Bytes of a results folder that do not grow with the nodes (summary.json, report.html tables).
-DISK_BYTES_PER_CASE = 100_000
+#: Bytes a results folder takes per node (field.npz 80-84, float64; field.vtu 31-65, float32
+#: and compressed; disc.vtu 2-3; measured at resolutions 12 to 48 of the default, radial-top
+#: and filling cases, 3 000 to 500 000 nodes).
+DISK_BYTES_PER_NODE = 150
+#: Bytes of a row of wall.csv (116-117 measured: seven numbers written with all their digits).
+DISK_BYTES_PER_WALL_ROW = 120
+#: Bytes of the report.html of a folder without figures (4-7.5 kB measured), with a margin.
+DISK_BYTES_REPORT = 20_000
 #: Bytes the figures add to a results folder (four PNGs and their copies in report.html; 1.2 MB).
 DISK_BYTES_FIGURES = 1_500_000
+#: When no sample case solves: wall.csv rows per resolution (55 in the default case, 107 the
+#: largest measured, a weightless hopper) and the bytes of summary.json (1.4 kB without lines,
+#: 6.3 kB with the default case's nine, about 560 B a line).
+DEFAULT_WALL_ROWS_PER_N = 110
+DEFAULT_SUMMARY_BYTES = 15_000
 #: A sweep of more cases than this needs ``--max-cases``.
 DEFAULT_MAX_CASES = 10_000
 #: Cases of a sweep pre-solved at :data:`ESTIMATE_RESOLUTION` to measure its nodes per resolution**2.
@@ -95,36 +107,63 @@ def _cgroup_room() -> list:
 
 
 def _gb(nbytes) -> str:
-    """A size for a message: ``2.6 TB``, ``7.6 GB``, ``31 MB``, ``0.5 MB``."""
+    """A size for a message: ``2.6 TB``, ``7.6 GB``, ``31 MB``, ``0.5 MB``, ``6.3 kB``."""
     for unit, size in (("TB", 1e12), ("GB", 1e9)):
         if nbytes >= size:
             return f"{nbytes / size:.3g} {unit}"
+    if nbytes < 1e5:
+        return f"{nbytes / 1e3:.2g} kB"
     return f"{nbytes / 1e6:.2g} MB"
 
 
-_NODES_PER_N2 = {}
+@dataclass(frozen=True)
+class Sample:
+    """What a coarse pre-solve of a problem tells of the size of its results folder at any
+    resolution ``N``: nodes ``nodes_per_n2 * N**2``, wall.csv rows ``wall_rows_per_n * N``
+    (the wall's nodes grow like the resolution) and the bytes of ``summary.json`` (which grow
+    with the number of lines only)."""
+
+    nodes_per_n2: float
+    wall_rows_per_n: float
+    summary_bytes: int
+
+    def largest(self, other: "Sample") -> "Sample":
+        return Sample(max(self.nodes_per_n2, other.nodes_per_n2), max(self.wall_rows_per_n, other.wall_rows_per_n),
+                      max(self.summary_bytes, other.summary_bytes))
 
 
-def nodes_per_n2(problem, resolution: int = ESTIMATE_RESOLUTION) -> float | None:
-    """Nodes per ``resolution**2`` of ``problem``'s geometry: its node count at ``resolution``
-    (or twice that, if the coarser net fails) over the resolution squared; ``None`` if both
-    fail.  Kept per geometry within the process."""
+_SAMPLES = {}
+
+
+def sample(problem, resolution: int = ESTIMATE_RESOLUTION) -> Sample | None:
+    """The :class:`Sample` of ``problem``'s geometry: a solve at ``resolution`` (or twice that,
+    if the coarser net fails); ``None`` if both fail.  Kept per geometry within the process."""
+    import json
     from dataclasses import replace
 
     from .errors import GranflowError
     from .hopper import solve_hopper
 
     key = replace(problem, resolution=resolution)
-    if key not in _NODES_PER_N2:
-        _NODES_PER_N2[key] = None
+    if key not in _SAMPLES:
+        _SAMPLES[key] = None
         for resolution in (resolution, 2 * resolution):
             try:
-                nodes = solve_hopper(replace(problem, resolution=resolution)).summary["nodes"]
+                result = solve_hopper(replace(problem, resolution=resolution))
             except GranflowError:
                 continue  # a coarse net that fails (e.g. an unresolved surcharge corner): try finer
-            _NODES_PER_N2[key] = nodes / resolution**2
+            summary = len(json.dumps(result.summary, indent=2)) + 1  # as HopperResult.save writes it
+            _SAMPLES[key] = Sample(result.summary["nodes"] / resolution**2, len(result.wall["x"]) / resolution,
+                                   summary)
             break
-    return _NODES_PER_N2[key]
+    return _SAMPLES[key]
+
+
+def nodes_per_n2(problem, resolution: int = ESTIMATE_RESOLUTION) -> float | None:
+    """Nodes per ``resolution**2`` of ``problem``'s geometry (:func:`sample`), ``None`` if its
+    coarse runs fail."""
+    found = sample(problem, resolution)
+    return None if found is None else found.nodes_per_n2
 
 
 def memory_needed(problem, write: bool, per_n2: float) -> int:
@@ -195,26 +234,51 @@ def check_case_count(count: int, max_cases: int) -> None:
                              f"give fewer values, or --max-cases {count} to run them all")
 
 
-def sweep_nodes_per_n2(problems) -> tuple[float, bool]:
-    """Nodes per resolution**2 of a sweep's cases: the largest of :data:`DISK_SAMPLE_CASES` of
-    them (first, middle, last), each pre-solved at :data:`ESTIMATE_RESOLUTION` (or its own
-    resolution if coarser).  Returns ``(value, measured)``; ``measured`` is False when none of
-    them solved and :data:`DEFAULT_NODES_PER_N2` is used."""
+def sweep_sample(problems) -> tuple[Sample, bool]:
+    """The :class:`Sample` of a sweep's cases: the largest values of :data:`DISK_SAMPLE_CASES`
+    of them (first, middle, last), each pre-solved at :data:`ESTIMATE_RESOLUTION` (or its own
+    resolution if coarser).  Returns ``(sample, measured)``; ``measured`` is False when none of
+    them solved and the defaults (:data:`DEFAULT_NODES_PER_N2` ...) are used."""
     problems = list(problems)
     picks = sorted({0, len(problems) // 2, len(problems) - 1}) if problems else []
-    measured = []
+    found = None
     for problem in (problems[i] for i in picks[:DISK_SAMPLE_CASES]):
-        value = nodes_per_n2(problem, min(problem.resolution, ESTIMATE_RESOLUTION))
+        value = sample(problem, min(problem.resolution, ESTIMATE_RESOLUTION))
         if value is not None:
-            measured.append(value)
-    return (max(measured), True) if measured else (float(DEFAULT_NODES_PER_N2), False)
+            found = value if found is None else found.largest(value)
+    if found is None:
+        return Sample(float(DEFAULT_NODES_PER_N2), float(DEFAULT_WALL_ROWS_PER_N), DEFAULT_SUMMARY_BYTES), False
+    return found, True
 
 
-def sweep_disk_bytes(problems, figures: bool, per_n2: float) -> int:
-    """Estimated bytes the results folders of ``problems`` take, at ``per_n2`` nodes per
-    resolution**2 (:func:`sweep_nodes_per_n2`)."""
-    per_case = DISK_BYTES_PER_CASE + (DISK_BYTES_FIGURES if figures else 0)
-    return int(sum(per_case + DISK_BYTES_PER_NODE * per_n2 * p.resolution**2 for p in problems))
+def sweep_nodes_per_n2(problems) -> tuple[float, bool]:
+    """Nodes per resolution**2 of a sweep's cases (:func:`sweep_sample`): ``(value, measured)``."""
+    found, measured = sweep_sample(problems)
+    return found.nodes_per_n2, measured
+
+
+def case_disk_bytes(problem, figures: bool, found: Sample, keep: str = "all") -> int:
+    """Estimated bytes of one case folder that keeps ``keep`` (``granflow sweep --keep``):
+    ``summary.json``; with ``tables`` also ``wall.csv``, whose rows grow like the resolution;
+    with ``all`` also the fields, which grow like the nodes, ``report.html`` and, if
+    ``figures``, the figures."""
+    need = 1.1 * found.summary_bytes + 1000  # summary.json: the sample's, the digits of other inputs
+    if keep == "summary":
+        return int(need)
+    need += DISK_BYTES_PER_WALL_ROW * found.wall_rows_per_n * problem.resolution * 1.05
+    if keep == "all":
+        need += (DISK_BYTES_REPORT + (DISK_BYTES_FIGURES if figures else 0)
+                 + DISK_BYTES_PER_NODE * found.nodes_per_n2 * problem.resolution**2)
+    return int(need)
+
+
+def sweep_disk_bytes(problems, figures: bool, found, keep: str = "all") -> int:
+    """Estimated bytes the case folders of ``problems`` take (:func:`case_disk_bytes`), from the
+    sweep's :class:`Sample` ``found`` (:func:`sweep_sample`; a number is taken for its nodes per
+    resolution**2, with the other values' defaults)."""
+    if not isinstance(found, Sample):
+        found = Sample(float(found), float(DEFAULT_WALL_ROWS_PER_N), DEFAULT_SUMMARY_BYTES)
+    return int(sum(case_disk_bytes(p, figures, found, keep) for p in problems))
 
 
 def free_disk(folder) -> int:
@@ -227,28 +291,33 @@ def free_disk(folder) -> int:
     return shutil.disk_usage(ancestor).free
 
 
-def check_sweep(problems, out, figures: bool, workers: int | None, echo=print) -> int:
+#: What ``--keep`` keeps, in the disk estimate's line.
+KEEP_WORDS = {"summary": "summary.json", "tables": "summary.json and wall.csv", "all": "every file"}
+
+
+def check_sweep(problems, out, figures: bool, workers: int | None, echo=print, keep: str = "all") -> int:
     """Before a sweep starts: refuse it if its largest-resolution case, run by ``workers`` local
     processes at once (``None``: on a cluster, not checked), does not fit in memory; print the
-    disk its results folders will take as one line; refuse it if the free space is less.
-    Returns the estimated bytes."""
+    disk its case folders will take (keeping ``keep``, :func:`case_disk_bytes`) as one line;
+    refuse it if the free space is less.  Returns the estimated bytes."""
     problems = list(problems)
     if not problems:
         return 0
-    per_n2, measured = sweep_nodes_per_n2(problems)
+    found, measured = sweep_sample(problems)
     if workers:
         largest = max(problems, key=lambda p: p.resolution)
-        check_memory(largest, write=True, workers=min(workers, len(problems)), per_n2=per_n2)
-    need = sweep_disk_bytes(problems, figures, per_n2)
+        check_memory(largest, write=keep == "all", workers=min(workers, len(problems)), per_n2=found.nodes_per_n2)
+    need = sweep_disk_bytes(problems, figures, found, keep)
     free = free_disk(out)
     n = len(problems)
-    basis = f"{per_n2:.0f} nodes per resolution^2" + ("" if measured else ", the default case's")
-    echo(f"estimated disk use: {_gb(need)} for {n} case(s) (about {_gb(need / n)} each, {basis}); "
-         f"{_gb(free)} free")
+    basis = f"{found.nodes_per_n2:.0f} nodes per resolution^2" + ("" if measured else ", the default case's")
+    echo(f"estimated disk use: {_gb(need)} for {n} case(s) (about {_gb(need / n)} each, keeping "
+         f"{KEEP_WORDS[keep]}, {basis}); {_gb(free)} free")
     if need > free:
+        advice = "use --no-figures, " if keep == "all" and figures else ""
+        advice += "keep less (--keep), " if keep != "summary" else ""
         raise ParameterError("out", f"the sweep needs about {_gb(need)} of disk, more than the {_gb(free)} free "
-                             f"where {str(out)!r} is; free space, choose another --out, use --no-figures or "
-                             "lower --resolution")
+                             f"where {str(out)!r} is; free space, choose another --out, {advice}or lower --resolution")
     return need
 
 

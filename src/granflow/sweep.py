@@ -7,9 +7,12 @@
 * :func:`run_case` is one case: :func:`solve_and_save` (the code path of ``granflow hopper``)
   plus the row of ``sweep.csv``; it never raises for a failed case, it reports it.
 * :func:`run_sweep` runs the cases not yet finished, in local processes or on a dask
-  distributed cluster, then writes ``sweep.csv`` and the overlay ``sweep_wall_pressure.png``.
+  distributed cluster, then writes ``sweep.csv`` and the overlay ``sweep_wall_pressure.png``;
+  each case folder keeps what ``keep`` says (``summary.json``; by default also ``wall.csv``;
+  or everything ``granflow hopper`` writes).
 
-A case is finished when its folder holds a ``summary.json`` whose ``inputs`` are the case's:
+A case is finished when its folder holds a ``summary.json`` whose ``inputs`` are the case's
+(and the other files its ``keep`` keeps):
 :meth:`HopperResult.save` writes a results folder whole (``summary.json`` last, inside a staging
 folder that replaces the target only when complete), so a sweep that is interrupted and run
 again skips the finished cases and recomputes the others, losing none.  ``sweep.csv`` is
@@ -199,12 +202,13 @@ def build_cases(base: dict, swept: dict) -> list:
 # ---------------------------------------------------------------------------------------------
 
 
-def solve_and_save(problem, out, figures=True):
-    """Solve ``problem`` and write its results folder ``out``: what ``granflow hopper`` does."""
+def solve_and_save(problem, out, figures=True, keep="all"):
+    """Solve ``problem`` and write its results folder ``out``: what ``granflow hopper`` does
+    (``keep``: the files kept, :meth:`HopperResult.save`)."""
     from .hopper import solve_hopper
 
     result = solve_hopper(problem)
-    result.save(out, figures=figures)
+    result.save(out, figures=figures, keep=keep)
     return result
 
 
@@ -225,8 +229,9 @@ def failure_status(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {' '.join(str(exc).split())}".rstrip(": ")
 
 
-def run_case(inputs: dict, folder: str, figures: bool = True) -> dict:
-    """Solve and save one case; the ``sweep.csv`` values, with ``status`` the error if it failed.
+def run_case(inputs: dict, folder: str, figures: bool = True, keep: str = "all") -> dict:
+    """Solve and save one case (keeping ``keep``); the ``sweep.csv`` values, with ``status`` the
+    error if it failed.
 
     Any exception of the case is reported in the row (a failed case does not stop a sweep);
     ``runtime_s`` is then the time until the failure.
@@ -235,7 +240,7 @@ def run_case(inputs: dict, folder: str, figures: bool = True) -> dict:
     try:
         from .problem import HopperProblem
 
-        result = solve_and_save(HopperProblem.from_inputs(**inputs), folder, figures)
+        result = solve_and_save(HopperProblem.from_inputs(**inputs), folder, figures, keep)
         return summary_row(result.summary)
     except Exception as exc:  # noqa: BLE001 - every failure of a case is a row of the sweep
         row = dict.fromkeys(RESULT_COLUMNS)
@@ -244,8 +249,14 @@ def run_case(inputs: dict, folder: str, figures: bool = True) -> dict:
         return row
 
 
-def finished_row(case: Case, folder: Path):
-    """The row of a case whose folder is complete with the case's inputs, else ``None``."""
+def finished_row(case: Case, folder: Path, keep: str = "summary"):
+    """The row of a case whose folder is complete with the case's inputs and holds the files
+    that ``keep`` keeps (:data:`granflow.results.KEEP`: a case kept leaner before is run
+    again), else ``None``."""
+    from .results import KEEP
+
+    if not all((folder / name).is_file() for name in KEEP[keep]):
+        return None
     summary_file = folder / "summary.json"
     try:
         with open(summary_file, encoding="utf-8") as fh:
@@ -282,7 +293,7 @@ class SweepReport:
 
 
 def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True, echo=print,
-              inputs=()) -> SweepReport:
+              inputs=(), keep="tables") -> SweepReport:
     """Run the unfinished ``cases`` into ``out/<case name>/``, then write ``sweep.csv`` and the overlay.
 
     Parameters
@@ -298,12 +309,18 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
     scheduler : str, optional
         Address of a dask distributed scheduler to run the cases on instead.
     figures, overlay : bool
-        Draw each case's figures; draw ``sweep_wall_pressure.png``.
+        Draw each case's figures (with ``keep="all"``); draw ``sweep_wall_pressure.png`` (not
+        with ``keep="summary"``: it is drawn from the cases' ``wall.csv``).
     echo : callable
         Where the progress lines go.
     inputs : list of path
         The input files (the ``--config`` file): the sweep folder may hold them besides
         granflow's own, a case folder may not.
+    keep : str
+        What each case folder keeps (:data:`granflow.results.KEEP`): ``"summary"``
+        (``summary.json``), ``"tables"`` (and ``wall.csv``, the default) or ``"all"`` (every
+        file of ``granflow hopper``); the other files are not written.  A case is finished
+        when its folder holds those files (:func:`finished_row`).
 
     ``sweep.csv`` is written (whole, atomically) before the first case and again after each
     finished one, so an interrupted sweep leaves a valid table: the cases not finished yet
@@ -313,7 +330,9 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
     from contextlib import closing
 
     from .outdir import check_sweep_out, leftovers, recover
+    from .results import check_keep
 
+    check_keep(keep)
     real = check_sweep_out(out, [case.name for case in cases], inputs)
     out = Path(out)
     real.mkdir(parents=True, exist_ok=True)  # real: also where a link to a folder not made yet points
@@ -322,12 +341,13 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
     rows = [None] * len(cases)
     todo = []
     for i, case in enumerate(cases):
-        rows[i] = finished_row(case, out / case.name)
+        rows[i] = finished_row(case, out / case.name, keep)
         if rows[i] is None:
             todo.append(i)
     skipped = [case for case, row in zip(cases, rows) if row is not None]
     if skipped:
-        echo(f"skipping {len(skipped)} finished case(s) (summary.json present with the same inputs)")
+        echo(f"skipping {len(skipped)} finished case(s) (summary.json present with the same inputs, and the "
+             f"files --keep {keep} keeps)")
     jobs = jobs or os.cpu_count() or 1
     if todo:
         where = f"on the dask cluster at {scheduler}" if scheduler else (
@@ -338,7 +358,7 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
     runner = _run_dask if scheduler else _run_local
     table = _Table(out / CSV_NAME, cases, rows)
     # closing: an interrupt stops the workers here, not whenever the generator is collected
-    with closing(runner(inputs, folders, figures, jobs, scheduler)) as finished:
+    with closing(runner(inputs, folders, (figures, keep), jobs, scheduler)) as finished:
         for k, row in finished:
             rows[todo[k]] = row
             table.update()  # an interrupted sweep leaves the table of what finished
@@ -347,7 +367,9 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
         if rows[i]["status"] != "ok":
             echo(f"case {cases[i].name} failed: {rows[i]['status']}")
     overlay_path = None
-    if overlay:
+    if overlay and keep == "summary":
+        echo(f"{OVERLAY_NAME} not drawn: the case folders keep no wall.csv (--keep summary)")
+    elif overlay:
         overlay_path = _overlay(out, cases, rows)
     return SweepReport(cases=cases, rows=rows, ran=[cases[i] for i in todo], skipped=skipped, csv_path=csv_path,
                        overlay_path=overlay_path)
@@ -386,15 +408,16 @@ def _progress(total):
     return tqdm(total=total, unit="case", desc="sweep", file=sys.stderr, disable=None, leave=False)
 
 
-def _run_local(inputs, folders, figures, jobs, scheduler=None):
-    """Yield ``(k, row)`` as the cases finish, in ``jobs`` spawned processes (1: in this process)."""
+def _run_local(inputs, folders, saving, jobs, scheduler=None):
+    """Yield ``(k, row)`` as the cases finish, in ``jobs`` spawned processes (1: in this process);
+    ``saving``: the ``(figures, keep)`` of :func:`run_case`."""
     if not inputs:
         return
     workers = min(jobs, len(inputs))
     with _progress(len(inputs)) as bar:
         if workers == 1:
             for k, (case_inputs, folder) in enumerate(zip(inputs, folders)):
-                row = run_case(case_inputs, folder, figures)
+                row = run_case(case_inputs, folder, *saving)
                 bar.update()
                 yield k, row
             return
@@ -409,7 +432,7 @@ def _run_local(inputs, folders, figures, jobs, scheduler=None):
         done = False
         try:
             with _workers.sigterm_raises():  # SIGTERM, SIGINT: the workers are stopped in finally
-                yield from _collect(pool, inputs, folders, figures, bar)
+                yield from _collect(pool, inputs, folders, saving, bar)
             done = True
         finally:
             if not done:
@@ -417,11 +440,11 @@ def _run_local(inputs, folders, figures, jobs, scheduler=None):
             pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _collect(pool, inputs, folders, figures, bar):
+def _collect(pool, inputs, folders, saving, bar):
     """Submit the cases to ``pool``; yield ``(k, row)`` as they finish."""
     from concurrent.futures import as_completed
 
-    futures = {pool.submit(run_case, i, f, figures): k for k, (i, f) in enumerate(zip(inputs, folders))}
+    futures = {pool.submit(run_case, i, f, *saving): k for k, (i, f) in enumerate(zip(inputs, folders))}
     for future in as_completed(futures):
         try:
             row = future.result()
@@ -455,7 +478,7 @@ def _one_thread_per_worker():
         os.environ.setdefault(name, value)
 
 
-def _run_dask(inputs, folders, figures, jobs, scheduler):
+def _run_dask(inputs, folders, saving, jobs, scheduler):
     """Yield ``(k, row)`` as the cases finish on the dask distributed cluster at ``scheduler``."""
     from .errors import ParameterError
 
@@ -471,7 +494,8 @@ def _run_dask(inputs, folders, figures, jobs, scheduler):
         raise ParameterError("scheduler", f"cannot connect to the dask scheduler at {scheduler!r}: "
                              f"{' '.join(str(exc).split())}") from None
     try:
-        futures = client.map(run_case, inputs, folders, figures=figures, pure=False)
+        figures, keep = saving
+        futures = client.map(run_case, inputs, folders, figures=figures, keep=keep, pure=False)
         index = {future.key: k for k, future in enumerate(futures)}
         with _progress(len(inputs)) as bar:
             for future in as_completed(futures, loop=client.loop):
