@@ -130,6 +130,12 @@ def test_a_sweep_prints_its_disk_estimate_and_refuses_one_that_does_not_fit(tmp_
     assert not (tmp_path / "s").exists()
 
 
+def _disk_use(folder):
+    """The bytes of the folder's files and the folder, or the blocks they take on disk if more."""
+    entries = [folder, *folder.iterdir()]
+    return max(sum(p.stat().st_size for p in entries), sum(p.stat().st_blocks * 512 for p in entries))
+
+
 @pytest.mark.parametrize("keep, figures", [("summary", False), ("tables", False), ("all", False), ("all", True)])
 def test_the_disk_estimate_of_a_case_is_from_above(tmp_path, keep, figures):
     """What each --keep writes, against its estimate: the default case within 30 %, the
@@ -138,7 +144,7 @@ def test_the_disk_estimate_of_a_case_is_from_above(tmp_path, keep, figures):
         problem = HopperProblem.from_inputs(resolution=12, **inputs)
         folder = granflow.solve_hopper(problem).save(tmp_path / f"x{len(inputs)}{keep}{figures}", figures=figures,
                                                      keep=keep)
-        written = sum(p.stat().st_size for p in folder.iterdir())
+        written = _disk_use(folder)
         found, measured = limits.sweep_sample([problem])
         estimate = limits.sweep_disk_bytes([problem], figures, found, keep)
         assert measured and written <= estimate < factor * written, (inputs, written, estimate)
@@ -152,7 +158,7 @@ def test_the_disk_estimate_scales_with_the_resolution_as_what_is_kept(tmp_path):
     found, _ = limits.sweep_sample([problem])  # pre-solved at 12
     for keep in ("summary", "tables", "all"):
         folder = result.save(tmp_path / keep, figures=False, keep=keep)
-        written = sum(p.stat().st_size for p in folder.iterdir())
+        written = _disk_use(folder)
         estimate = limits.case_disk_bytes(problem, False, found, keep)
         assert written <= estimate < 1.3 * written, (keep, written, estimate)
 
@@ -166,7 +172,8 @@ def test_the_disk_line_says_what_is_kept(tmp_path, capsys):
     assert "keeping summary.json," in lines[0] and "keeping summary.json and wall.csv," in lines[1]
     assert "keeping every file," in lines[2]
     sizes = [limits.sweep_disk_bytes(problems, True, limits.sweep_sample(problems)[0], k) for k in limits.KEEP_WORDS]
-    assert sizes[0] < 10_000 < sizes[1] < 50_000 < 1_000_000 < sizes[2]
+    assert sizes[0] == 2 * 2 * limits.DISK_BLOCK  # each case: its folder and a block of summary.json
+    assert sizes[0] < sizes[1] < 5 * sizes[0] and sizes[2] > 2 * limits.DISK_BYTES_FIGURES
 
 
 # --------------------------------------------------------------------------------------------

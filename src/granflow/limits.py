@@ -63,6 +63,8 @@ DISK_BYTES_PER_WALL_ROW = 120
 DISK_BYTES_REPORT = 20_000
 #: Bytes the figures add to a results folder (four PNGs and their copies in report.html; 1.2 MB).
 DISK_BYTES_FIGURES = 1_500_000
+#: The block a file system stores files in (ext4, XFS): a small file takes a whole one.
+DISK_BLOCK = 4096
 #: When no sample case solves: wall.csv rows per resolution (55 in the default case, 107 the
 #: largest measured, a weightless hopper) and the bytes of summary.json (1.4 kB without lines,
 #: 6.3 kB with the default case's nine, about 560 B a line).
@@ -257,19 +259,26 @@ def sweep_nodes_per_n2(problems) -> tuple[float, bool]:
     return found.nodes_per_n2, measured
 
 
+def _on_disk(nbytes) -> int:
+    """``nbytes`` of a file rounded up to whole :data:`DISK_BLOCK` blocks, as a file system stores it."""
+    return DISK_BLOCK * math.ceil(nbytes / DISK_BLOCK)
+
+
 def case_disk_bytes(problem, figures: bool, found: Sample, keep: str = "all") -> int:
-    """Estimated bytes of one case folder that keeps ``keep`` (``granflow sweep --keep``):
-    ``summary.json``; with ``tables`` also ``wall.csv``, whose rows grow like the resolution;
-    with ``all`` also the fields, which grow like the nodes, ``report.html`` and, if
-    ``figures``, the figures."""
-    need = 1.1 * found.summary_bytes + 1000  # summary.json: the sample's, the digits of other inputs
+    """Estimated disk one case folder takes that keeps ``keep`` (``granflow sweep --keep``):
+    the folder, ``summary.json``; with ``tables`` also ``wall.csv``, whose rows grow like the
+    resolution; with ``all`` also the fields, which grow like the nodes, ``report.html`` and,
+    if ``figures``, the figures.  Files count in whole blocks (a summary-only case of 6 kB
+    takes 12 kB of disk with its folder)."""
+    summary = 1.1 * found.summary_bytes + 1000  # the sample's, and room for the digits of other inputs
+    need = DISK_BLOCK + _on_disk(summary)  # the folder and summary.json
     if keep == "summary":
-        return int(need)
-    need += DISK_BYTES_PER_WALL_ROW * found.wall_rows_per_n * problem.resolution * 1.05
+        return need
+    need += _on_disk(DISK_BYTES_PER_WALL_ROW * found.wall_rows_per_n * problem.resolution * 1.05)
     if keep == "all":
-        need += (DISK_BYTES_REPORT + (DISK_BYTES_FIGURES if figures else 0)
-                 + DISK_BYTES_PER_NODE * found.nodes_per_n2 * problem.resolution**2)
-    return int(need)
+        fields = DISK_BYTES_PER_NODE * found.nodes_per_n2 * problem.resolution**2
+        need += _on_disk(fields) + 4 * DISK_BLOCK + DISK_BYTES_REPORT + (DISK_BYTES_FIGURES if figures else 0)
+    return need
 
 
 def sweep_disk_bytes(problems, figures: bool, found, keep: str = "all") -> int:
