@@ -115,6 +115,16 @@ def test_field_vtu_is_compressed_and_agrees_with_field_npz_to_float32(folder, di
     assert lines.points.dtype == np.float32 and lines.point_data["p_plus"].dtype == np.float32
 
 
+def test_the_default_run_writes_a_field_vtu_of_at_most_10_mb(tmp_path):
+    """The default run (resolution 24, 127 000 nodes): field.vtu was 37 MB in float64,
+    uncompressed and with duplicated arrays; field.npz stays the exact float64 record."""
+    result = granflow.solve_hopper()
+    folder = result.save(tmp_path / "default", figures=False)
+    size = (folder / "field.vtu").stat().st_size
+    assert 2e6 < size <= 10e6, size
+    assert (folder / "field.npz").stat().st_size > 8 * 10 * result.summary["nodes"]  # ten float64 arrays at least
+
+
 @pytest.mark.parametrize("which", ["discharge", "filling", "filling_fan"])
 def test_field_vtu_cells_are_valid_and_cover_the_hopper(which, request):
     result = request.getfixturevalue(which)
