@@ -64,7 +64,7 @@ def test_a_run_killed_while_saving_leaves_nothing_that_looks_complete(tmp_path):
     code = (
         "import os, signal, sys\n"
         "import granflow, granflow.plotting as plotting\n"
-        "plotting.save_figures = lambda result, folder: os.kill(os.getpid(), signal.SIGKILL)\n"
+        "plotting.save_figures = lambda *args, **kwargs: os.kill(os.getpid(), signal.SIGKILL)\n"
         "granflow.solve_hopper(top='radial', resolution=6).save(sys.argv[1])\n"
     )
     out = subprocess.run([sys.executable, "-c", code, str(tmp_path / "run")], capture_output=True, text=True)
