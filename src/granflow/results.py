@@ -110,7 +110,8 @@ class HopperResult:
         write_report(self.summary, staging, names)
 
 
-#: What a results folder keeps (``granflow sweep --keep``), and the files each choice writes.
+#: What a results folder keeps (``granflow sweep --keep``), and the files each choice writes
+#: (``all``: those of every folder; ``disc.vtu`` if there are lines, and the figures, besides).
 KEEP = {"summary": ("summary.json",), "tables": ("summary.json", "wall.csv"),
         "all": ("summary.json", "wall.csv", "field.npz", "field.vtu", "report.html")}
 
