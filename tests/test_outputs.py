@@ -57,25 +57,31 @@ def test_field_vtu_reads_back_with_every_node_field(which, request, tmp_path):
     index = mesh.point_data["field_index"]
     nodes = index >= 0
     np.testing.assert_array_equal(index[nodes], np.arange(count))  # the nodes first, in order
-    np.testing.assert_array_equal(mesh.points[nodes, 0], f["y"])
-    np.testing.assert_array_equal(mesh.points[nodes, 1], f["x"])
-    expected = ["x", "y", "p", "psi", "region", "alpha_line", "beta_line", "generation", "boundary",
-                "below_outlet", "sigma_xx", "sigma_yy", "sigma_xy"]
+    # for viewing: float32 points and values (the exact record is field.npz, float64)
+    assert mesh.points.dtype == np.float32
+    np.testing.assert_array_equal(mesh.points[nodes, 0], f["y"].astype(np.float32))
+    np.testing.assert_array_equal(mesh.points[nodes, 1], f["x"].astype(np.float32))
+    expected = ["p", "psi", "region", "alpha_line", "beta_line", "generation", "boundary",
+                "below_outlet", "field_index", "sigma_xx", "sigma_yy", "sigma_xy"]
     if which == "discharge":
-        expected += ["u", "v", "work_rate", "strain_rate", "velocity"]
-    else:
-        assert "u" not in mesh.point_data
+        expected += ["work_rate", "strain_rate", "velocity"]
+    # no array that others hold: x, y are the points, u, v the vector velocity
+    assert sorted(mesh.point_data) == sorted(expected)
     for name in expected:
-        assert name in mesh.point_data, name
+        values = mesh.point_data[name]
+        assert values.dtype in (np.float32, np.int32, np.uint8), (name, values.dtype)
         if name in f:
-            np.testing.assert_array_equal(mesh.point_data[name][nodes], np.asarray(f[name]).astype(
-                mesh.point_data[name].dtype), err_msg=name)
+            np.testing.assert_array_equal(values[nodes], np.asarray(f[name]).astype(values.dtype), err_msg=name)
+    head = (folder / "field.vtu").read_text(encoding="ascii")
+    assert re.search(r'<DataArray type="Int32" Name="connectivity"', head)  # meshio reads it back as int64
     # compression positive: sigma_xx + sigma_yy = 2 p and the deviator has radius p sin(phi)
-    data = mesh.point_data
+    # (to float32 precision)
+    data = {k: v.astype(float) for k, v in mesh.point_data.items()}
+    scale = float(np.max(data["p"]))
     sin_phi = math.sin(math.radians(result.inputs["phi"]))
-    np.testing.assert_allclose(data["sigma_xx"] + data["sigma_yy"], 2.0 * data["p"], rtol=1e-12)
+    np.testing.assert_allclose(data["sigma_xx"] + data["sigma_yy"], 2.0 * data["p"], rtol=1e-6, atol=1e-6 * scale)
     np.testing.assert_allclose(np.hypot(0.5 * (data["sigma_xx"] - data["sigma_yy"]), data["sigma_xy"]),
-                               sin_phi * data["p"], rtol=1e-12)
+                               sin_phi * data["p"], rtol=1e-6, atol=1e-6 * scale)
     # both normal stresses are at least p (1 - sin phi): positive (compression) wherever p > 0,
     # which is everywhere but the free surface's corner (this assert once passed whenever the
     # surcharge was 0, that is for the discharge run, without looking)
@@ -83,12 +89,40 @@ def test_field_vtu_reads_back_with_every_node_field(which, request, tmp_path):
     assert np.count_nonzero(loaded) > 0.99 * np.count_nonzero(nodes)
     assert np.all(data["sigma_yy"][loaded] > 0.0) and np.all(data["sigma_xx"][loaded] > 0.0)
     if which == "discharge":
-        np.testing.assert_array_equal(data["velocity"][nodes, :2], np.column_stack([f["v"], f["u"]]))
+        np.testing.assert_array_equal(mesh.point_data["velocity"][nodes, :2],
+                                      np.column_stack([f["v"], f["u"]]).astype(np.float32))
     # the extra points are the lines' plus-side nodes, in the region above each line
     lines = result.summary["discontinuities"]
     assert np.count_nonzero(~nodes) <= sum(line["nodes"] for line in lines)
-    for k in np.unique(data["region"][~nodes]):
+    for k in np.unique(mesh.point_data["region"][~nodes]):
         assert f"disc{k}_x" in f
+
+
+def test_field_vtu_is_compressed_and_agrees_with_field_npz_to_float32(folder, discharge):
+    text = (folder / "field.vtu").read_bytes()[:2000]
+    assert b'compressor="vtkZLibDataCompressor"' in text
+    mesh = meshio.read(folder / "field.vtu")
+    with np.load(folder / "field.npz") as npz:
+        assert all(npz[k].dtype == np.float64 for k in ("x", "y", "p", "psi", "u", "v"))  # the exact record
+        nodes = mesh.point_data["field_index"] >= 0
+        for name, values in (("p", mesh.point_data["p"]), ("psi", mesh.point_data["psi"]),
+                             ("u", mesh.point_data["velocity"][:, 1]), ("v", mesh.point_data["velocity"][:, 0]),
+                             ("y", mesh.points[:, 0]), ("x", mesh.points[:, 1])):
+            exact = npz[name]
+            # float32 rounding: half an ulp, 2**-24 relative
+            np.testing.assert_allclose(values[nodes].astype(float), exact, rtol=2.0**-24, atol=0.0, err_msg=name)
+    lines = meshio.read(folder / "disc.vtu")
+    assert lines.points.dtype == np.float32 and lines.point_data["p_plus"].dtype == np.float32
+
+
+def test_the_default_run_writes_a_field_vtu_of_at_most_10_mb(tmp_path):
+    """The default run (resolution 24, 127 000 nodes): field.vtu was 37 MB in float64,
+    uncompressed and with duplicated arrays; field.npz stays the exact float64 record."""
+    result = granflow.solve_hopper()
+    folder = result.save(tmp_path / "default", figures=False)
+    size = (folder / "field.vtu").stat().st_size
+    assert 2e6 < size <= 10e6, size
+    assert (folder / "field.npz").stat().st_size > 8 * 10 * result.summary["nodes"]  # ten float64 arrays at least
 
 
 @pytest.mark.parametrize("which", ["discharge", "filling", "filling_fan"])
@@ -138,14 +172,14 @@ def test_disc_vtu_holds_the_lines(folder, discharge):
     for line in lines:
         sel = k == line["k"]
         f = discharge.field
-        np.testing.assert_array_equal(mesh.points[sel, 1], f[f"disc{line['k']}_x"])
+        np.testing.assert_array_equal(mesh.points[sel, 1], f[f"disc{line['k']}_x"].astype(np.float32))
         for name in ("eta", "p_plus", "psi_plus", "p_minus", "psi_minus", "u_plus", "v_minus"):
-            np.testing.assert_array_equal(mesh.point_data[name][sel], f[f"disc{line['k']}_{name}"])
+            np.testing.assert_array_equal(mesh.point_data[name][sel], f[f"disc{line['k']}_{name}"].astype(np.float32))
         # a segment joins consecutive nodes of one line
         seg_k = mesh.cell_data_dict["k"]["line"]
         assert np.all(k[segments[seg_k == line["k"]]] == line["k"])
         end = mesh.points[sel][-1]
-        assert end[1] == pytest.approx(line["end"][0]) and end[0] == pytest.approx(line["end"][1])
+        assert end[1] == pytest.approx(line["end"][0], rel=1e-6) and end[0] == pytest.approx(line["end"][1], rel=1e-6)
 
 
 def test_report_is_self_contained_and_shows_the_figures(folder, discharge):
@@ -252,18 +286,40 @@ def test_every_figure_has_title_units_and_legend(name, discharge):
     plt.close(fig)
 
 
-def test_mesh_draws_both_families_and_the_lines_thick(discharge):
-    ax = plotting.plot_mesh(discharge)
+def test_mesh_draws_both_families_and_the_lines_thick(discharge, tmp_path):
+    import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
 
-    nets = [c for c in ax.collections if isinstance(c, LineCollection)]
-    assert len(nets) == 4  # alpha and beta, and their mirror images
+    ax = plotting.plot_mesh(discharge, max_lines=None)
+    # a bounded number of artists, however many segments: one Line2D per colour of the net (the
+    # mirror image of an alpha line is a beta line), the legend's two, the thick lines and
+    # their images, the outline's four; no collections of segments
+    assert not [c for c in ax.collections if isinstance(c, LineCollection)]
+    k = len(discharge.summary["discontinuities"])
+    assert len(ax.get_lines()) == 2 + 2 + 2 * k + 4
     thick = [line for line in ax.get_lines() if line.get_linewidth() > 2.0]
-    assert len(thick) == 2 * len(discharge.summary["discontinuities"])
+    assert len(thick) == 2 * k and all(line.get_color() == "k" for line in thick)
+    net = [line for line in ax.get_lines() if line.get_linewidth() == 0.4]
+    assert [line.get_color() for line in net] == ["tab:blue", "tab:orange"]
+    # the polylines hold every segment of the net once (and its mirror image), nothing else
     segments = plotting.net_segments(discharge)
     assert len(segments["alpha"]) > 100 and len(segments["beta"]) > 100
+    for line, (family, other) in zip(net, (("alpha", "beta"), ("beta", "alpha"))):
+        yx = np.column_stack([line.get_xdata(), line.get_ydata()])
+        ok = np.isfinite(yx).all(axis=1)
+        joined = ok[1:] & ok[:-1]
+        drawn = np.stack([yx[:-1][joined], yx[1:][joined]], axis=1)
+        mirrored = segments[other] * np.array([-1.0, 1.0])
+        expected = np.concatenate([segments[family], mirrored])
+        assert len(drawn) == len(expected)
+        key = lambda s: np.unique(np.round(s.reshape(len(s), -1), 12), axis=0)  # noqa: E731
+        np.testing.assert_array_equal(key(drawn), key(expected))
+        assert np.count_nonzero(~ok) < 0.2 * len(expected)  # polylines, not one per segment
+    plt.close(ax.figure)
     thinned = plotting.net_segments(discharge, max_lines=5)
     assert len(thinned["alpha"]) < len(segments["alpha"])
+    assert plotting.save_figures(discharge, tmp_path) == plotting.figure_names(discharge)
+    assert all((tmp_path / name).stat().st_size > 10_000 for name in plotting.figure_names(discharge))
 
 
 def test_stress_crosses_are_perpendicular_and_scaled_by_the_principal_stresses(discharge):
