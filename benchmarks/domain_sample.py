@@ -3,7 +3,12 @@
 Case ``i`` draws theta_w in [10, 40], phi in [20, 45] (deg), the surcharge from 0, 1000 and
 5000 Pa and the state from ``random.Random(i)``, and phi_w in [0, phi + 5] from
 ``random.Random(10000 + i)`` (all rounded to 0.01).  Prints one JSON line per run: the inputs,
-the outcome, the named limit (if any) and what ``granflow.limits.documented_domain`` says.
+the outcome, the named limit (if any), what ``granflow.limits.documented_domain`` says and,
+for a solved run, its invariants: ``friction`` (the largest relative error of the wall's
+``tau / sigma_n`` against ``tan(min(phi_w, phi))``), ``traction`` (the largest traction jump on
+any line, relative), ``balance`` (the largest vertical balance residual of the sections at 0.8,
+0.5, 0.2 and 0.05 of the height above the outlet, relative to the weight) and ``wall_to_outlet``
+(the wall table reaches the outlet).
 
     python benchmarks/domain_sample.py N RESOLUTIONS [GEOMETRY] [FIRST_SEED] > sample.jsonl
     python benchmarks/domain_sample.py 200 12,24,48 > sample.jsonl
@@ -33,15 +38,34 @@ def run(args):
     c = case(i); c.update(resolution=res, geometry=geometry)
     t = time.perf_counter()
     limit = None
+    checked = {}
     try:
-        granflow.solve_hopper(HopperProblem.from_inputs(**c)); out = "ok"
+        result = granflow.solve_hopper(HopperProblem.from_inputs(**c)); out = "ok"
+        checked = invariants(result, c)
     except Exception as e:
         out = f"{type(e).__name__}: {e}"; limit = getattr(e, "limit", None)
     try:
         dom = limits.documented_domain(HopperProblem.from_inputs(**c).inputs())
     except Exception as e:
         dom = f"?{e}"
-    return dict(seed=i, **c, out=out, limit=limit, domain=dom, t=round(time.perf_counter() - t, 2))
+    return dict(seed=i, **c, out=out, limit=limit, domain=dom, t=round(time.perf_counter() - t, 2), **checked)
+
+
+def invariants(result, c):
+    """The checks of a solved run (see the module docstring)."""
+    import math
+
+    import numpy as np
+    from granflow import checks
+    friction = math.tan(math.radians(min(c["phi_w"], c["phi"])))
+    ratio = np.asarray(checks.wall_friction_ratio(result))
+    x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
+    return dict(
+        friction=float(np.max(np.abs(ratio - friction)) / friction) if friction > 0 else float(np.max(np.abs(ratio))),
+        traction=max([max(checks.traction_jumps(result, d["k"])) for d in result.summary["discontinuities"]],
+                     default=0.0),
+        balance=max(abs(checks.vertical_balance(result, x_out + f * (x_top - x_out))) for f in (0.8, 0.5, 0.2, 0.05)),
+        wall_to_outlet=bool(abs(float(np.min(result.wall["x"])) - x_out) <= 1e-9 * x_top))
 
 
 if __name__ == "__main__":
