@@ -179,3 +179,49 @@ def test_compiled_kernels_are_cached_for_the_next_process():
         out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
     hits, misses = (int(v) for v in out.stdout.split())
     assert hits >= 1 and misses == 0
+
+
+def test_first_run_compiling_is_detected_from_numba_s_cache_index(tmp_path, monkeypatch):
+    """The kernels need compiling when no cache index of the march newer than the source
+    exists: none at all, or only a stale one; a fresh one means a warm cache."""
+    import os
+
+    from granflow._first_run import kernels_need_compiling
+
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    source = tmp_path / "_kernels.py"
+    source.write_text("# kernels\n")
+    assert kernels_need_compiling(source)
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    index = cache / "_kernels.march_region-650.py311.nbi"
+    index.write_bytes(b"")
+    os.utime(index, (source.stat().st_mtime - 10.0,) * 2)  # older than the source: stale
+    assert kernels_need_compiling(source)
+    os.utime(index, (source.stat().st_mtime + 10.0,) * 2)
+    assert not kernels_need_compiling(source)
+    # the cache below NUMBA_CACHE_DIR counts too
+    index.unlink()
+    elsewhere = tmp_path / "numba-cache" / "some_path_hash"
+    elsewhere.mkdir(parents=True)
+    (elsewhere / "_kernels.march_region-650.py311.nbi").write_bytes(b"")
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba-cache"))
+    assert not kernels_need_compiling(source)
+
+
+def test_installed_kernels_are_cached_after_a_run():
+    """After the suite's first solve the real kernels' cache is warm (the check finds it)."""
+    import granflow
+    from granflow._first_run import kernels_need_compiling
+
+    granflow.solve_hopper(resolution=12)
+    assert not kernels_need_compiling()
+
+
+def test_the_hopper_command_says_it_compiles_before_a_cold_run(tmp_path, monkeypatch, capsys):
+    from granflow import _first_run, cli
+
+    monkeypatch.setattr(_first_run, "kernels_need_compiling", lambda source=None: True)
+    assert cli.main(["hopper", "--resolution", "12", "--no-figures", "--out", str(tmp_path / "run")]) == 0
+    assert _first_run.MESSAGE in capsys.readouterr().err

@@ -192,6 +192,14 @@ def _fully_rough_notice(inputs) -> str | None:
     return None
 
 
+def _say_if_compiling():
+    """One line on standard error before a run that compiles the kernels (not silence)."""
+    from ._first_run import MESSAGE, kernels_need_compiling
+
+    if kernels_need_compiling():
+        print(MESSAGE, file=sys.stderr, flush=True)
+
+
 def _cmd_hopper(args) -> int:
     from .config import PROBLEM_KEYS, resolve
     from .limits import check_memory
@@ -206,6 +214,7 @@ def _cmd_hopper(args) -> int:
     notice = _fully_rough_notice(problem.inputs())
     if notice:
         _say(notice)
+    _say_if_compiling()
     try:
         result = solve_and_save(problem, values["out"], figures=not values["no_figures"])
     except NumericalError as exc:
@@ -291,6 +300,8 @@ def _cmd_sweep(args) -> int:
         _say(f"granflow: notice: {len(rough)} case(s) with phi_w >= phi: the wall is fully rough (phi_w is "
              "replaced by phi: wall shear = sigma_n tan(phi), the material shears along the wall)")
     print(f"sweep of {len(cases)} case(s) into {values['out']}/")
+    if todo:
+        _say_if_compiling()
     report = run_sweep(cases, values["out"], jobs=jobs, scheduler=values["scheduler"],
                        figures=not values["no_figures"], overlay=not values["no_overlay"], echo=print,
                        inputs=[args.config], keep=keep)
