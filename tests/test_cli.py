@@ -157,14 +157,16 @@ def test_benchmark_reports_its_figures():
 
 
 def test_region_that_cannot_be_built_exits_1_and_writes_nothing(tmp_path):
-    # A steep hopper under a surcharge whose lines run close to a characteristic: a line node of
-    # region 10 does not converge (ConvergenceError).  (theta_w = 5, phi_w = 25 at resolution 8,
-    # the earlier example, solves since the vertex seeds are graded.)
-    out = run("hopper", "--theta-w", "11.92", "--phi", "40.39", "--phi-w", "9.78", "--surcharge", "1000",
-              "--resolution", "12", "--no-figures", "--out", str(tmp_path / "x"))
+    # A fully rough wall under a small surcharge: the net of region 2 folds at resolution 48 (a
+    # known solver failure inside the domain: README, Solvable domain).  (The earlier examples,
+    # theta_w = 5, phi_w = 25 at resolution 8 and theta_w = 11.92, phi = 40.39, phi_w = 9.78,
+    # 1000 Pa at 12, solve since the vertex seeds are graded and refined.)
+    out = run("hopper", "--theta-w", "15.36", "--phi", "35.08", "--phi-w", "36.98", "--surcharge", "1000",
+              "--resolution", "48", "--no-figures", "--out", str(tmp_path / "x"))
     assert out.returncode == 1
-    lines = out.stderr.strip().splitlines()
-    # one line in a designer's words: what failed and where (height and distance from the axis)
+    lines = [line for line in out.stderr.strip().splitlines() if not line.startswith("granflow: notice: ")]
+    # one line in a designer's words: what failed and where (height and distance from the axis),
+    # after the fully-rough notice
     assert len(lines) == 1 and lines[0].startswith("granflow: numerical failure: ") and "above the apex" in lines[0]
     assert "inside the solvable domain" in lines[0]
     assert not (tmp_path / "x").exists()
@@ -225,3 +227,23 @@ def test_the_hopper_command_says_it_compiles_before_a_cold_run(tmp_path, monkeyp
     monkeypatch.setattr(_first_run, "kernels_need_compiling", lambda source=None: True)
     assert cli.main(["hopper", "--resolution", "12", "--no-figures", "--out", str(tmp_path / "run")]) == 0
     assert _first_run.MESSAGE in capsys.readouterr().err
+
+
+def test_compile_time_is_measured_apart_from_the_solve():
+    """``runtime_s`` leaves out numba's compilation: the timer of solve_hopper sees a function
+    compiled inside it, and a warm solve reports no compile time."""
+    import numba
+
+    import granflow
+    from granflow import hopper
+
+    @numba.njit
+    def _fresh(x):
+        return 2.0 * x
+
+    with hopper._kernel_compile_timer() as timer:
+        assert _fresh(1.5) == 3.0
+    assert timer.done and timer.duration > 0.0
+    granflow.solve_hopper(resolution=12)  # the kernels are compiled (or loaded) by now
+    summary = granflow.solve_hopper(resolution=12).summary
+    assert summary["compile_s"] == 0.0 and summary["runtime_s"] > 0.0

@@ -139,3 +139,21 @@ def test_seed_steps_stay_within_the_cycle_ratio():
         assert np.max(steps) <= math.log(q) / n * (1.0 + 1e-6)
     uniform_first = (line_trace[0] / line_trace[-1] - 1.0) / n
     assert uniform_first > 3.0 * math.log(q) / n
+
+
+def test_a_section_just_below_an_axis_vertex_is_read_in_the_region_below_both_lines():
+    """The section 0.2 of the height above the outlet passes 2.4e-4 m below the axis vertex of
+    lines 9 and 10 (theta_w = 12.13, phi = 26.29, phi_w = 8.87): its points within 1e-6 m of the
+    axis lie below line 10's first stored node (the seed's end, not the vertex), were counted in
+    the region above it and read outside that region's net.  A line now runs from its vertex."""
+    inputs = dict(theta_w=12.13, phi=26.29, phi_w=8.87)
+    result = granflow.solve_hopper(resolution=12, **inputs)
+    x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
+    x_cut = x_out + 0.2 * (x_top - x_out)
+    vertex = [d["start"] for d in result.summary["discontinuities"] if d["start_on"] == "axis"
+              and 0.0 < d["start"][0] - x_cut < 1e-3]
+    assert len(vertex) == 1  # the case still has a vertex just above the section
+    k = next(d["k"] for d in result.summary["discontinuities"] if d["start"] == vertex[0])
+    region = checks._region_of(result, np.array([x_cut]), np.array([1e-7]))
+    assert region[0] == k + 1
+    assert abs(checks.vertical_balance(result, x_cut)) < 0.05 / 12

@@ -71,11 +71,19 @@ def wall_friction_ratio(result):
 
 
 def _region_of(result, x, y):
-    """Region number of points (1 + the number of lines they lie below)."""
+    """Region number of points (1 + the number of lines they lie below).
+
+    Each line runs from its vertex (the summary's ``start``): its first node in ``field.npz`` is
+    the seed's end, about 1e-6 of the width from the vertex, and a point between the two (a
+    section passing just below a vertex on the axis) lies below the line too.
+    """
     region = np.ones(np.shape(x), dtype=int)
+    starts = [d["start"] for d in result.summary.get("discontinuities", [])]
     k = 1
     while f"disc{k}_x" in result.field:
         lx, ly = result.field[f"disc{k}_x"], result.field[f"disc{k}_y"]
+        if k <= len(starts):
+            lx, ly = np.concatenate([[starts[k - 1][0]], lx]), np.concatenate([[starts[k - 1][1]], ly])
         order = np.argsort(ly)
         ys, xs = ly[order], lx[order]
         below = (y >= ys[0]) & (y <= ys[-1]) & (x < np.interp(y, ys, xs))

@@ -227,7 +227,8 @@ def _cmd_hopper(args) -> int:
         print(json.dumps(result.summary, indent=2))
     else:
         s = result.summary
-        print(f"{result.message}: {s['nodes']} nodes in {s['regions']} region(s), {s['runtime_s']:.3f} s")
+        compiled = f" (and {s['compile_s']:.1f} s compiling the kernels, once)" if s.get("compile_s", 0.0) >= 0.05 else ""
+        print(f"{result.message}: {s['nodes']} nodes in {s['regions']} region(s), {s['runtime_s']:.3f} s{compiled}")
         print(f"wall normal stress: max {s['wall_sigma_n_max']:.6g} Pa, mean {s['wall_sigma_n_mean']:.6g} Pa")
         if s["discontinuities"]:
             print(f"{len(s['discontinuities'])} stress discontinuities, from the top corner to the "

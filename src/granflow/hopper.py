@@ -48,8 +48,11 @@ TRACE_REFINE = 8
 #: A vertex region whose line fails is marched again on a seed twice as fine, of at most this many
 #: intervals (:func:`_refine_after`); later regions start at the refinement the last one needed.
 MAX_SEED_INTERVALS = 768
-#: ... and its distance from the vertex is divided by the refinement to this power.
+#: ... and its distance from the vertex is divided by the refinement to this power, by at most
+#: :data:`MAX_SEED_CLOSER` (a seed at 1e-8 of the half-width keeps eight digits of its offsets
+#: from the vertex; at 4e-9, refinement 16, the net folded at its 26th generation).
 SEED_CLOSER = 2
+MAX_SEED_CLOSER = 100.0
 #: A discharge wall whose alpha lines meet it at less than this angle (a fully rough wall: 0; an
 #: ordinary one as ``phi_w -> phi``, about ``sqrt(phi - phi_w)``) has a free-surface corner region
 #: traced in its exact corner field: the marched wall node, where an alpha chord meets the wall at
@@ -98,16 +101,28 @@ def solve_hopper(problem: HopperProblem | None = None, **inputs) -> HopperResult
         raise TypeError("give either a problem or keyword inputs, not both")
     check_memory(problem)  # a net that cannot fit in memory fails here, not after filling it
     start = time.perf_counter()
-    if problem.top == "radial":
-        solution = _solve_radial_top(problem)
-    elif problem.top == "flat":
-        solution = _solve_flat_top(problem)
-    else:  # pragma: no cover - HopperProblem validates `top`
-        raise ParameterError("top", f"unknown top {problem.top!r}")
-    if problem.passive:
-        _solve_velocity(problem, solution)
-    solution["runtime_s"] = time.perf_counter() - start
+    with _kernel_compile_timer() as compiling:
+        if problem.top == "radial":
+            solution = _solve_radial_top(problem)
+        elif problem.top == "flat":
+            solution = _solve_flat_top(problem)
+        else:  # pragma: no cover - HopperProblem validates `top`
+            raise ParameterError("top", f"unknown top {problem.top!r}")
+        if problem.passive:
+            _solve_velocity(problem, solution)
+    compile_s = compiling.duration if compiling.done else 0.0
+    solution["compile_s"] = compile_s
+    solution["runtime_s"] = time.perf_counter() - start - compile_s
     return _assemble(problem, solution)
+
+
+def _kernel_compile_timer():
+    """A context that measures the time numba spends compiling the kernels (or loading them from
+    its cache) inside it: numba's ``numba:compile`` event, nested calls counted once
+    (:class:`numba.core.event.TimingListener`), so that ``runtime_s`` is the solve alone."""
+    from numba.core import event
+
+    return event.install_listener("numba:compile", event.TimingListener())
 
 
 def _law(problem: HopperProblem) -> CoulombLaw:
@@ -426,7 +441,7 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
                 while True:
                     data, first = _vertex_seed(law, hopper, plus, vertex, on, p_minus, psi_b, d_line, eta,
                                                plus_orientation, q0, n * refine, name, corner_field, rough,
-                                               closer=refine ** SEED_CLOSER)
+                                               closer=min(refine ** SEED_CLOSER, MAX_SEED_CLOSER))
                     line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}",
                                                  through=("outlet",))
                     left, right = (line, boundary) if data.reversed else (boundary, line)
@@ -1159,6 +1174,7 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         "wall_force_normal": forces[0],
         "wall_force_shear": forces[1],
         "runtime_s": solution["runtime_s"],
+        "compile_s": solution["compile_s"],
     }
     if "radial" in solution:
         field_ref = solution["radial"]
