@@ -157,3 +157,19 @@ def test_a_section_just_below_an_axis_vertex_is_read_in_the_region_below_both_li
     region = checks._region_of(result, np.array([x_cut]), np.array([1e-7]))
     assert region[0] == k + 1
     assert abs(checks.vertical_balance(result, x_cut)) < 0.05 / 12
+
+
+def test_the_wall_table_ends_at_the_outlet_when_the_last_line_reaches_the_outlet_beside_the_wall():
+    """theta_w = 28.35, phi = 25.62, phi_w = 8.12: the last line reaches the outlet 1.1 mm from the
+    wall, and the first wall node below the outlet lies under it (cut off with the nodes beyond
+    the line): the wall table ended 14 mm above the outlet.  It now ends at the outlet height,
+    interpolated in the wall region's own net, with the wall friction exact there too."""
+    result = granflow.solve_hopper(theta_w=28.35, phi=25.62, phi_w=8.12, resolution=12)
+    lines = result.summary["discontinuities"]
+    x_out = result.summary["x_outlet"]
+    assert lines[-1]["end_on"] == "outlet" and x_out * math.tan(math.radians(28.35)) - lines[-1]["end"][1] < 2e-3
+    wall = result.wall
+    assert wall["x"][-1] == pytest.approx(x_out, rel=1e-12)
+    assert wall["region"][-1] == wall["region"][-2]  # the same wall region, not the one below the line
+    assert wall["sigma_n"][-2] < wall["sigma_n"][-1] < 1.2 * wall["sigma_n"][-2]  # rising toward the outlet
+    np.testing.assert_allclose(checks.wall_friction_ratio(result), math.tan(math.radians(8.12)), rtol=1e-9)

@@ -1006,6 +1006,17 @@ def _first_line_node(plus, x, y, psi_minus, eta_vertex, d_line, phi):
             "psi_plus": psi_plus, "chord": d_line, "type_margin": math.nan}
 
 
+def _first_wall_node_below(info, flat, boundary, x_out, region, keys):
+    """The highest wall node of a region's net below the outlet (a dict of ``keys``), or None."""
+    below = np.flatnonzero((boundary == BOUNDARY_CODES["wall"]) & (flat["x"] < x_out))
+    if below.size == 0:
+        return None
+    i = below[np.argmax(flat["x"][below])]
+    values = {"x": flat["x"][i], "y": flat["y"][i], "p": flat["p"][i], "psi": flat["psi"][i], "region": region}
+    values.update({k: info[k][i] for k in ("u", "v") if k in keys})
+    return values
+
+
 def _line_graph(arrays):
     """``x`` of a line as a function of ``y`` (lines run from the axis to the wall or back)."""
     y, x = arrays["y"], arrays["x"]
@@ -1049,6 +1060,7 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         dtypes.update({k: float for k in ("u", "v", "work_rate", "strain_rate")})
     nodes = {k: np.empty(total, dtype=d) for k, d in dtypes.items()}
     wall_parts = []
+    below_outlet = []  # each region's first wall node below the outlet, kept or not
     start = 0
     for region, (info, keep) in enumerate(zip(solution["regions"], keeps), start=1):
         flat = info["net"].flat()
@@ -1070,6 +1082,7 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
                 nodes[k][part] = info[k][keep]
         on_wall = nodes["boundary"][part] == BOUNDARY_CODES["wall"]
         wall_parts.append({k: nodes[k][part][on_wall] for k in node_keys})
+        below_outlet.append(_first_wall_node_below(info, flat, boundary, x_out, region, node_keys))
     psi_w = solution["wall_psi"]
     # Where a line meets the wall, one row per side: the plus side (region above) and the
     # vertex state of the region below.  The top corner carries the first region's vertex state.
@@ -1100,6 +1113,14 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
     # from the top corner down; at a shared point the upper region first
     order = np.lexsort((wall_nodes["region"], -wall_nodes["x"]))
     wall_nodes = {k: v[order] for k, v in wall_nodes.items()}
+    if wall_nodes["x"].size and wall_nodes["x"].min() >= x_out:
+        # The last region on the wall keeps no wall node below the outlet: its downstream line
+        # reaches the outlet beside the wall and its first wall node below lies under that line
+        # (cut off with the nodes beyond it).  That node is still its own net's (the net goes on
+        # past the line), and the table ends at the outlet between it and the last one above.
+        extra_node = below_outlet[int(wall_nodes["region"][-1]) - 1]
+        if extra_node is not None:
+            wall_nodes = {k: np.append(v, extra_node[k]) for k, v in wall_nodes.items()}
     sigma_n, tau = wall_tractions(wall_nodes["p"], wall_nodes["psi"], geo.wall_outward_normal, law.phi)
     s_wall = np.hypot(wall_nodes["x"] - geo.x_top, wall_nodes["y"] - 0.5 * geo.top_width)
     wall_table = {"x": wall_nodes["x"], "y": wall_nodes["y"], "s": s_wall, "sigma_n": sigma_n, "tau": tau}
