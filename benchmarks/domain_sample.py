@@ -5,7 +5,8 @@ Case ``i`` draws theta_w in [10, 40], phi in [20, 45] (deg), the surcharge from 
 ``random.Random(10000 + i)`` (all rounded to 0.01).  Prints one JSON line per run: the inputs,
 the outcome, the named limit (if any), what ``granflow.limits.documented_domain`` says and,
 for a solved run, its invariants: ``friction`` (the largest relative error of the wall's
-``tau / sigma_n`` against ``tan(min(phi_w, phi))``), ``traction`` (the largest traction jump on
+``tau / sigma_n`` against ``tan(min(phi_w, phi))``; where the active Rankine state reaches a
+filling wall, theta_w >= 45 - phi/2, only an excess counts), ``traction`` (the largest traction jump on
 any line, relative), ``balance`` (the largest vertical balance residual of the sections at 0.8,
 0.5, 0.2 and 0.05 of the height above the outlet, relative to the weight) and ``wall_to_outlet``
 (the wall table reaches the outlet).
@@ -59,6 +60,10 @@ def invariants(result, c):
     from granflow import checks
     friction = math.tan(math.radians(min(c["phi_w"], c["phi"])))
     ratio = np.asarray(checks.wall_friction_ratio(result))
+    if c["state"] == "filling" and c["theta_w"] >= 45.0 - 0.5 * c["phi"]:
+        # the active Rankine state reaches the wall (README, Solvable domain): the friction is
+        # an inequality there, mobilised up to tan(phi_w)
+        ratio = np.maximum(ratio, friction) if np.all(ratio <= friction * (1 + 1e-12)) else ratio
     x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
     return dict(
         friction=float(np.max(np.abs(ratio - friction)) / friction) if friction > 0 else float(np.max(np.abs(ratio))),
