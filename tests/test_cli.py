@@ -140,13 +140,20 @@ def test_unwritable_output_folder(tmp_path):
 
 def test_benchmark_reports_its_figures():
     figures = bench.run_benchmark(repeat=1, flat_resolutions=[6, 24], radial_resolutions=[4, 8],
-                                  throughput_resolution=8)
+                                  throughput_resolution=8, end_to_end_resolution=12, first_run=False)
     assert figures["nodes_per_s"] > 0
     assert [r["resolution"] for r in figures["hopper"]] == [6, 24]
     for key in ("hopper", "hopper_radial"):
         nodes = [r["nodes"] for r in figures[key]]
         assert nodes[1] > 3 * nodes[0]
     assert figures["help_seconds"] > 0 and figures["fresh_hopper_seconds"] > 0
+    assert figures["warm_hopper_seconds"] > 0
+    sizes = figures["output_bytes"]
+    assert sizes["summary.json"] > 0 and sizes["field.vtu"] > 0 and sizes["mesh.png"] > 0
+    assert sizes["total"] == sum(v for k, v in sizes.items() if k != "total")
+    e2e = figures["end_to_end"]
+    assert e2e["resolution"] == 12 and e2e["us_per_node"] == pytest.approx(1e6 * e2e["seconds"] / e2e["nodes"])
+    assert "first_run_seconds" not in figures
     conical = figures["conical"]
     assert [(r["case"], r["resolution"]) for r in conical] == [("radial_top", 6), ("radial_top", 24),
                                                               ("flat_top", 6), ("flat_top", 24)]

@@ -18,7 +18,17 @@ Figures (medians of ``repeat`` runs, more for runs shorter than :data:`MIN_TIMED
   compiled kernels are the fixed overhead), with ``peak_memory_bytes_per_node``;
 * ``help_seconds`` -- wall time of a fresh ``granflow --help`` process (start-up);
 * ``fresh_hopper_seconds`` -- wall time of a fresh ``granflow hopper --no-figures`` process
-  (default case; the kernels' compilation is cached on disk by then).
+  (default case; the kernels' compilation is cached on disk by then);
+* ``warm_hopper_seconds`` -- the same with the figures (the default run as a user runs it again);
+* ``first_run_seconds`` -- wall time of the first ``granflow hopper`` after an install: a fresh
+  process with empty numba and granflow caches (``NUMBA_CACHE_DIR``, ``GRANFLOW_CACHE_DIR`` set
+  to new folders), figures included, once; ``first_run_compile_s`` is the ``compile_s`` its
+  ``summary.json`` reports;
+* ``end_to_end`` -- ``{resolution, nodes, seconds, us_per_node}`` of solve, velocity, assembly
+  and the results folder without figures (``solve_hopper`` then ``save``) at resolution
+  :data:`END_TO_END_RESOLUTION`;
+* ``output_bytes`` -- the bytes of each file of the default results folder (with figures) and
+  ``total``.
 
 Timing is measured here, never in tests.
 """
@@ -33,6 +43,8 @@ import tempfile
 import time
 
 THROUGHPUT_RESOLUTION = 256
+#: The resolution of the end-to-end cost per node (about 2 million nodes).
+END_TO_END_RESOLUTION = 96
 
 
 #: Short runs are repeated until they have taken this long in all (at most 50 runs), so that
@@ -89,6 +101,45 @@ def _peak_memory(resolution, warm_resolution):
     return 1024 * json.loads(out.stdout.strip().splitlines()[-1])["kib"]
 
 
+def _folder_bytes(folder):
+    """Bytes of each file of a results folder, and their ``total``."""
+    from pathlib import Path
+
+    sizes = {p.name: p.stat().st_size for p in sorted(Path(folder).iterdir()) if p.is_file()}
+    sizes["total"] = sum(sizes.values())
+    return sizes
+
+
+def _first_run():
+    """The first ``granflow hopper`` after an install: empty numba and granflow caches."""
+    import os
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as folder:
+        env = dict(os.environ, NUMBA_CACHE_DIR=f"{folder}/numba", GRANFLOW_CACHE_DIR=f"{folder}/granflow")
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "granflow", "hopper", "--out", f"{folder}/run"], check=True,
+                       capture_output=True, env=env)
+        seconds = time.perf_counter() - start
+        summary = json.loads((Path(folder) / "run" / "summary.json").read_text())
+    return {"first_run_seconds": seconds, "first_run_compile_s": summary.get("compile_s")}
+
+
+def _end_to_end(resolution, repeat):
+    """Solve, velocity, assembly and the results folder (no figures) of the default hopper."""
+    from .hopper import solve_hopper
+    from .problem import HopperProblem
+
+    problem = HopperProblem(resolution=resolution)
+    with tempfile.TemporaryDirectory() as folder:
+        def run():
+            result = solve_hopper(problem)
+            result.save(f"{folder}/run", figures=False)
+            return result.summary["nodes"]
+        seconds, nodes = _median_time(run, repeat)
+    return {"resolution": resolution, "nodes": nodes, "seconds": seconds, "us_per_node": 1e6 * seconds / nodes}
+
+
 def _radial_march(resolution):
     """The march of the radial-top problem alone (data preparation excluded)."""
     from . import hopper
@@ -133,11 +184,14 @@ def _conical_runs(resolutions, repeat):
     return runs
 
 
-def run_benchmark(repeat=3, flat_resolutions=None, radial_resolutions=None, throughput_resolution=None):
+def run_benchmark(repeat=3, flat_resolutions=None, radial_resolutions=None, throughput_resolution=None,
+                  end_to_end_resolution=None, first_run=True):
     """Measure and return the figures (see the module docstring).
 
     ``flat_resolutions`` default to 12, 24, 48, 96 (the default flat-top hopper, doubling),
-    ``radial_resolutions`` to the default resolution and three doublings.
+    ``radial_resolutions`` to the default resolution and three doublings,
+    ``end_to_end_resolution`` to :data:`END_TO_END_RESOLUTION`; ``first_run=False`` leaves out the
+    cold-cache run (it compiles every kernel: tens of seconds).
     """
     from .hopper import solve_hopper
     from .problem import DEFAULT_RESOLUTION, HopperProblem
@@ -162,6 +216,12 @@ def run_benchmark(repeat=3, flat_resolutions=None, radial_resolutions=None, thro
     figures["help_seconds"] = _process_seconds(["--help"], repeat)
     with tempfile.TemporaryDirectory() as folder:
         figures["fresh_hopper_seconds"] = _process_seconds(["hopper", "--no-figures", "--out", f"{folder}/run"], repeat)
+    with tempfile.TemporaryDirectory() as folder:
+        figures["warm_hopper_seconds"] = _process_seconds(["hopper", "--out", f"{folder}/run"], repeat)
+        figures["output_bytes"] = _folder_bytes(f"{folder}/run")
+    if first_run:
+        figures.update(_first_run())
+    figures["end_to_end"] = _end_to_end(end_to_end_resolution or END_TO_END_RESOLUTION, repeat)
     per_node = [r["seconds"] / r["nodes"] for r in runs]
     figures["time_per_node_ratio_largest_to_smallest"] = per_node[-1] / per_node[0]
     return figures

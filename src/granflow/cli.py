@@ -438,6 +438,15 @@ def _cmd_bench(args) -> int:
         print(f"conical cost within 2x the wedge at every resolution: {figures['conical_within_2x']}")
         print(f"peak memory of the largest run: {figures['peak_memory_bytes'] / 1e6:.1f} MB")
         print(f"granflow --help: {figures['help_seconds']:.3f} s")
+        print(f"granflow hopper again: {figures['warm_hopper_seconds']:.2f} s with figures, "
+              f"{figures['fresh_hopper_seconds']:.2f} s with --no-figures; results folder "
+              f"{figures['output_bytes']['total'] / 1e6:.1f} MB")
+        if "first_run_seconds" in figures:
+            print(f"first granflow hopper after an install: {figures['first_run_seconds']:.1f} s "
+                  f"(compiling {figures['first_run_compile_s']:.1f} s)")
+        e2e = figures["end_to_end"]
+        print(f"end to end at resolution {e2e['resolution']} (solve and files, no figures): {e2e['nodes']} nodes "
+              f"{e2e['seconds']:.2f} s, {e2e['us_per_node']:.2f} us/node")
     return 0
 
 
