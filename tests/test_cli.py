@@ -210,12 +210,12 @@ def test_first_run_compiling_is_detected_from_numba_s_cache_index(tmp_path, monk
     assert kernels_need_compiling(source)
     os.utime(index, (source.stat().st_mtime + 10.0,) * 2)
     assert not kernels_need_compiling(source)
-    # the cache below NUMBA_CACHE_DIR counts too
-    index.unlink()
+    # with NUMBA_CACHE_DIR set, numba uses the cache below it alone
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba-cache"))
+    assert kernels_need_compiling(source)
     elsewhere = tmp_path / "numba-cache" / "some_path_hash"
     elsewhere.mkdir(parents=True)
     (elsewhere / "_kernels.march_region-650.py311.nbi").write_bytes(b"")
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba-cache"))
     assert not kernels_need_compiling(source)
 
 

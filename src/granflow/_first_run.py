@@ -2,8 +2,8 @@
 
 numba compiles :mod:`granflow._kernels` on the first run after an install or an upgrade (about
 30 s on two cores) and caches the machine code on disk (``cache=True``): next to the module in
-``__pycache__`` when that folder is writable, else below ``NUMBA_CACHE_DIR`` or numba's user
-cache folder.  A cache entry is an index file ``_kernels.<function>-<line>.py<version>.nbi``,
+``__pycache__`` when that folder is writable, else in numba's user cache folder; below
+``NUMBA_CACHE_DIR`` alone when that is set.  A cache entry is an index file ``_kernels.<function>-<line>.py<version>.nbi``,
 rewritten whenever its function is compiled again; an index older than ``_kernels.py`` is stale
 (numba compares the source's time stamp and compiles again).  The march is compiled on every
 run, so its index tells whether the kernels are cached.
@@ -26,10 +26,10 @@ def kernels_need_compiling(source: Path | None = None) -> bool:
     except OSError:
         return False  # no source file (a frozen install): nothing to say
     pattern = f"{source.stem}.{PROBE}-*.nbi"
-    places = [source.parent / "__pycache__"]
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
-    places.append(Path.home() / ".cache" / "numba")
+    if os.environ.get("NUMBA_CACHE_DIR"):  # numba then uses that folder alone
+        places = [Path(os.environ["NUMBA_CACHE_DIR"])]
+    else:
+        places = [source.parent / "__pycache__", Path.home() / ".cache" / "numba"]
     for place in places:
         found = place.glob(pattern) if place.name == "__pycache__" else place.rglob(pattern)
         try:
