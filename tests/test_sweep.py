@@ -350,14 +350,14 @@ def test_worker_processes_start_with_single_threaded_numerics(monkeypatch):
 
 
 @pytest.mark.slow
-def test_the_readme_figure_7_command_runs(tmp_path):
-    """The reference paper's figure 7, exactly as the README gives it (default resolution)."""
+def test_the_documented_figure_7_command_runs(tmp_path):
+    """The reference paper's figure 7, exactly as docs/sweeps.md gives it (default resolution)."""
     import re
     import shlex
     from pathlib import Path
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    command = re.search(r"^granflow sweep --theta-w 13 .*$", readme, flags=re.M).group(0)
+    page = (Path(__file__).resolve().parents[1] / "docs" / "sweeps.md").read_text()
+    command = re.search(r"^granflow sweep --theta-w 13 .*$", page, flags=re.M).group(0)
     args = shlex.split(command)[1:]
     out = run(*args, cwd=tmp_path)
     assert out.returncode == 0, out.stderr

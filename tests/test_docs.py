@@ -1,0 +1,102 @@
+"""The README and docs/*.md: every relative link resolves, and the README's first screen holds.
+
+A link ``[text](path#anchor)`` (or an image) between the Markdown files must name a file that
+exists, and its ``#anchor`` a heading of that file, slugged as code-hosting sites do (lower
+case, punctuation other than ``-`` and ``_`` dropped, spaces to ``-``, a repeated heading
+suffixed ``-1``, ``-2`` ...).  Links inside code blocks and to web addresses are not checked.
+"""
+
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+LINK = re.compile(r"!?\[(?:[^\]\[]|\[[^\]]*\])*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
+
+
+def _prose(text):
+    """The lines of ``text`` outside fenced code blocks."""
+    lines, fenced = [], False
+    for line in text.splitlines():
+        if line.lstrip().startswith("```"):
+            fenced = not fenced
+            continue
+        if not fenced:
+            lines.append(line)
+    return lines
+
+
+def slug(heading):
+    """The anchor a code-hosting site gives a Markdown heading's text."""
+    text = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return text.replace(" ", "-")
+
+
+def anchors(path):
+    seen, result = {}, set()
+    for line in _prose(path.read_text(encoding="utf-8")):
+        match = re.match(r"^#{1,6}\s+(.*?)\s*#*\s*$", line)
+        if match:
+            base = slug(match.group(1))
+            n = seen.get(base, 0)
+            seen[base] = n + 1
+            result.add(base if n == 0 else f"{base}-{n}")
+    return result
+
+
+def links(path):
+    found = []
+    for line in _prose(path.read_text(encoding="utf-8")):
+        line = re.sub(r"`[^`]*`", "", line)  # inline code holds no links
+        found += [m.group(1) for m in LINK.finditer(line)]
+    return [t for t in found if not re.match(r"^[a-z][a-z0-9+.-]*:", t)]  # web addresses, mailto:
+
+
+def test_the_slugs_are_the_hosting_sites():
+    assert slug("Design pressures: EN 1991-4 and slice equilibrium") == "design-pressures-en-1991-4-and-slice-equilibrium"
+    assert slug("`field.vtu` and `disc.vtu` (ParaView)") == "fieldvtu-and-discvtu-paraview"
+    assert slug("`granflow hopper`") == "granflow-hopper"
+
+
+def test_there_are_pages_and_links():
+    assert len(PAGES) >= 10
+    assert sum(len(links(p)) for p in PAGES) >= 30
+
+
+@pytest.mark.parametrize("page", PAGES, ids=[p.name for p in PAGES])
+def test_every_relative_link_resolves(page):
+    broken = []
+    for target in links(page):
+        path, _, anchor = target.partition("#")
+        file = (page.parent / path).resolve() if path else page
+        if not file.exists():
+            broken.append(f"{target}: no file {file.relative_to(ROOT) if file.is_relative_to(ROOT) else file}")
+        elif anchor and file.suffix == ".md" and anchor not in anchors(file):
+            broken.append(f"{target}: no heading #{anchor} in {file.name}")
+    assert not broken, f"{page.name}: " + "; ".join(broken)
+
+
+def test_the_broken_link_check_can_fail(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text("# Title\n\n[ok](#title) [bad](#no-such-heading) [gone](missing.md)\n")
+    assert links(page) == ["#title", "#no-such-heading", "missing.md"]
+    assert anchors(page) == {"title"}
+
+
+def test_the_readme_starts_with_the_set_up_commands_ci_runs():
+    """The README's first code block: a virtual environment, then the command that installs and
+    runs ``granflow hopper`` and the one that installs and runs the tests, which is the command
+    .ci/run runs."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    first = re.search(r"```bash\n(.*?)```", readme, flags=re.S).group(1).splitlines()
+    assert first[0].startswith("python3 -m venv ")
+    assert first[1].startswith("pip install . && granflow hopper")
+    assert first[2].startswith('pip install ".[test]" && python -m pytest -q -n auto')
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert 'python -m pip install --quiet ".[test]"' in ci and "\npython -m pytest -q -n auto\n" in ci
+
+
+def test_the_readme_fits_on_a_screen():
+    assert len((ROOT / "README.md").read_text(encoding="utf-8").splitlines()) <= 60
