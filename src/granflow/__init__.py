@@ -1,6 +1,6 @@
 """granflow: quasi-static granular flow in silos by the method of characteristics.
 
-Layers (see the README's architecture section):
+Layers (see docs/architecture.md):
 
 * :mod:`granflow.physics` -- the Coulomb material: stress from ``(p, psi)`` and back,
   characteristic directions, compatibility source terms (plane, or axisymmetric with the

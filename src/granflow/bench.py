@@ -11,7 +11,7 @@ Figures (medians of ``repeat`` runs, more for runs shorter than :data:`MIN_TIMED
   the same inputs (``{case, resolution, nodes, seconds, wedge_nodes, wedge_seconds, ratio}``,
   ``ratio`` the conical over the wedge seconds; stress and velocity, as ``solve_hopper`` runs
   them): the radial-top cone (theta_w = 20 deg) and the flat-top cone whose first line reaches
-  the outlet (outlet diameter 1.8 m; the default flat-top cone stops near the axis, README);
+  the outlet (outlet diameter 1.8 m; the default flat-top cone stops near the axis, docs/conical.md);
   ``conical_within_2x`` says whether every ratio is at most 2 (the issue's budget);
 * ``peak_memory_bytes`` -- the peak resident memory of a fresh process during the largest
   flat-top run less its resident memory just before (after a small warm-up run: imports and

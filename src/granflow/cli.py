@@ -218,7 +218,7 @@ def _cmd_hopper(args) -> int:
     try:
         result = solve_and_save(problem, values["out"], figures=not values["no_figures"])
     except NumericalError as exc:
-        if exc.limit is None:  # say whether the README states that these inputs solve
+        if exc.limit is None:  # say whether docs/solvable_domain.md states that these inputs solve
             from .limits import documented_domain
 
             exc.outside_domain = documented_domain(problem.inputs()) or ""

@@ -3,7 +3,8 @@
 Under a free surface the wall region below the top corner of a wedge hopper is exactly
 self-similar about the corner: ``p = rho g r s(theta)``, ``psi = psi(theta)`` in the whole sector
 between the wall and the first discontinuity, which is the straight ray ``theta = theta_line``
-(:class:`granflow.exact.CornerField`; physics notes, section 5).  Its characteristics are then
+(:class:`granflow.exact.CornerField`: with no surcharge the Rankine state above is
+proportional to the distance from the corner, and so is the region below).  Its characteristics are then
 self-similar too: in polar coordinates about the corner a characteristic of direction ``chi``
 obeys ``d ln r / d theta = cot(chi - theta)``, so every alpha line is ``ln r = c + A(theta)`` and
 every beta line ``ln r = c + B(theta)`` with one function ``A`` and one ``B`` each

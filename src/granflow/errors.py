@@ -39,7 +39,7 @@ class NumericalError(GranflowError, RuntimeError):
 
     Two kinds are told apart by :attr:`limit`.  A failure with a ``limit`` is a named physical
     limit: the continuum problem has no solution of the implemented structure for these inputs
-    (each is listed in :data:`PHYSICAL_LIMITS` and in the README's solvable domain).  A failure
+    (each is listed in :data:`PHYSICAL_LIMITS` and in docs/solvable_domain.md).  A failure
     without one, for input inside the solvable domain, is a failure of the solver.
 
     Parameters
@@ -102,7 +102,7 @@ class NumericalError(GranflowError, RuntimeError):
 
 #: The physical limits a valid case can reach: key -> (what happens, what the user can change).
 #: Each is a place where the continuum problem has no solution of the implemented structure;
-#: the README's solvable-domain table names the same keys.
+#: the table of docs/solvable_domain.md names the same keys.
 PHYSICAL_LIMITS = {
     "radial_top_characteristic": (
         "the radial top cannot carry the radial field here: the top arc is a stress characteristic "

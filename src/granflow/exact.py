@@ -1,4 +1,4 @@
-"""Exact and semi-exact reference solutions (``../shared/physics.md`` sections 2, 6 and 7).
+"""Exact and semi-exact reference solutions: Rankine, Prandtl, Lancellotta, Jenike, the corner fields.
 
 Conventions are those of :mod:`granflow.physics`: ``x`` vertical upward, ``y`` horizontal, gravity
 along ``-x``, stresses tension positive, ``sxx = -p + q cos 2psi``, ``syy = -p - q cos 2psi``,
@@ -142,7 +142,7 @@ def rankine_psi(state):
 
 
 def rankine_p(x, x_top, surcharge, phi, unit_weight, state):
-    """Mean pressure ``p`` of the Rankine state below a flat top surface (physics.md section 2).
+    """Mean pressure ``p`` of the Rankine state below a flat top surface.
 
     The top surface ``x = x_top`` carries the vertical surcharge ``q0 >= 0`` (compression), so that
     ``sxx = -q0`` and ``sxy = 0`` there.  Below it ``psi`` is uniform (:func:`rankine_psi`) and the
@@ -700,8 +700,8 @@ class RadialField:
 
         ``F'/F = -m sin(2 delta) / (cos(2 delta) + sin(phi))``, ``delta = psi - theta``, with
         ``m = 2`` (wedge) or ``m = 3`` (cone): the double-shearing condition that the velocity
-        change along each stress characteristic be parallel to the other family (physics.md
-        section 4, with ``u . grad psi = 0`` here), with the incompressibility of a radial flow,
+        change along each stress characteristic be parallel to the other family (the reference
+        paper's eqs. 10-11, with ``u . grad psi = 0`` here), with the incompressibility of a radial flow,
         ``d(r u_r)/dr = 0`` in the plane and ``d(r^2 u_r)/dr = 0`` in the cone (the hoop strain
         rate ``u_r / r``).  Equations as in the review of double shearing by Cox, Thamwattana,
         McCue and Hill (2008), plane and axisymmetric.
@@ -1185,7 +1185,7 @@ class CornerField:
     region below the first discontinuity depends on: that region is exactly
     ``p = rho g r s(theta)``, ``psi = psi(theta)`` in polar coordinates ``(r, theta)`` about the
     corner (``theta`` from the upward vertical), and the discontinuity is the straight ray
-    ``theta = theta_line`` (physics notes, section 5).  ``s`` and ``delta = psi - theta`` obey
+    ``theta = theta_line`` (the field has no length scale).  ``s`` and ``delta = psi - theta`` obey
     the same equilibrium ODE as the Jenike radial field (:func:`radial_field`), integrated here
     from the wall ray ``theta = pi + theta_w`` (``psi = psi_wall``, ``s = s_wall``) to the line,
     where the two jump conditions (15)-(16) with the Rankine state fix ``s_wall`` and
@@ -1871,7 +1871,7 @@ def weightless_hopper(theta_w, phi, phi_w, surcharge, top_width, outlet_width, s
     """The exact stress field of a weightless wedge hopper under a surcharge: straight lines, uniform regions.
 
     With ``rho g = 0`` every region is a uniform state and every discontinuity straight
-    (physics notes, section 5).  Region 1 is the Rankine state of the flat top; at the top
+    (the compatibility relations have no source term).  Region 1 is the Rankine state of the flat top; at the top
     corner the line that joins it to the wall state leaves at the angle of the uniform jump
     (:func:`granflow.physics.vertex_jump`); it reflects at the axis into a line that joins the
     wall region to the axis state, and so on, each vertex solved from the jump equations alone,
@@ -1935,8 +1935,8 @@ def lancellotta_jumps_kp(phi, delta, n):
     Each line turns ``psi`` by ``theta/n`` (``theta`` as in :func:`lancellotta_kp`) between
     uniform states, with the pressure ratio of :func:`granflow.physics.uniform_jump` whose line
     lies inside the material wedge, so that the pressure rises toward the wall.  The field is
-    statically admissible and its ``Kp`` tends to the fan value as ``n`` grows (physics notes,
-    section 6: n = 1 gives 4.2185, n = 5 gives 4.2848 at phi = 30, delta = 15 degrees).
+    statically admissible and its ``Kp`` tends to the fan value as ``n`` grows (n = 1 gives 4.2185,
+    n = 5 gives 4.2848 at phi = 30, delta = 15 degrees; the fan value is Lancellotta's, 2002).
     """
     from .physics import uniform_jump
 

@@ -8,7 +8,8 @@ characteristics, so they stay valid where the index map is strongly anisotropic 
 that is nearly characteristic, where an interpolating polynomial in index space folds), and
 they cost nothing to build.  Points are located by walking from the last triangle used
 (successive points of a line or a grid are close).  The observed orders are irregular
-(1.4-2.4 in the hopper's refinement tests), as the physics notes warn.
+(1.4-2.4 in the hopper's refinement tests): piecewise-linear interpolation is second order,
+but its error changes sign from cell to cell, so the observed orders scatter.
 """
 
 from __future__ import annotations

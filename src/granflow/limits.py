@@ -1,5 +1,5 @@
 """Limits checked before the work starts: the memory of a run, the size and disk of a sweep, and
-the domain the README documents as solvable.
+the domain documented as solvable (docs/solvable_domain.md).
 
 Every check raises :class:`~granflow.errors.ParameterError` (exit status 2, one line naming the
 parameter) before anything large is allocated or written.
@@ -358,7 +358,7 @@ def check_output_file(path, name: str) -> None:
 # the documented solvable domain
 # ---------------------------------------------------------------------------------------------
 
-#: The solvable domain the README states (its section "Solvable domain"): inside it a run solves
+#: The solvable domain of docs/solvable_domain.md: inside it a run solves
 #: at every resolution from ``DOMAIN_MIN_RESOLUTION`` up, or stops at one of the named physical
 #: limits of :data:`granflow.errors.PHYSICAL_LIMITS`; its tests sample it at 12, 24 and 48.
 DOMAIN_MIN_RESOLUTION = 12
@@ -395,7 +395,7 @@ def radial_top_wall_friction_limit(phi: float) -> float:
 
 
 def documented_domain(inputs: dict) -> str | None:
-    """``None`` if the README states that hopper ``inputs`` (the keys of
+    """``None`` if docs/solvable_domain.md states that hopper ``inputs`` (the keys of
     :meth:`HopperProblem.inputs`, defaults for those missing) solve or stop at a named physical
     limit (an error whose ``limit`` is set), else why they lie outside that domain, in a few words.
 
@@ -425,6 +425,6 @@ def documented_domain(inputs: dict) -> str | None:
         return f"phi outside [{low:g}, {high:g}] deg"
     if values["theta_w"] < 13.0 and values["phi_w"] < 5.0:
         # a known solver failure, not a limit: theta_w = 10, phi_w = 0 finds its corner field and
-        # a line node of region 3 fails (README, Solvable domain)
+        # a line node of region 3 fails (docs/solvable_domain.md)
         return "a smooth steep wall (theta_w < 13 and phi_w < 5 deg: a known solver failure)"
     return None

@@ -95,7 +95,8 @@ class CharacteristicBoundary:
     """A straight boundary with prescribed ``psi`` that is a characteristic of the family it receives.
 
     A fully rough wall (``phi_w >= phi``) has ``psi_w = theta_w + eps``: the wall is an alpha
-    line (physics notes, section 2), so no alpha characteristic arrives at it.  Instead the wall
+    line (the traction ratio on it is ``tan(phi)``: the material shears along it), so no alpha
+    characteristic arrives at it.  Instead the wall
     carries Goursat data: each generation gets one wall node, ``step`` down the wall from the
     previous one, with ``psi = psi_w`` and ``p`` from the alpha relation along the wall from the
     previous wall node (``dp = S_alpha ds``, ``psi`` being constant); the beta lines leave the

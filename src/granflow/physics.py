@@ -1,7 +1,7 @@
 """Physics layer: the cohesionless Coulomb material in plane strain, with no knowledge of any mesh.
 
 Every function here is vectorised (NumPy broadcasting) and follows the reference paper's
-conventions (``../shared/physics.md`` section 1):
+conventions (its eqs. 3 and 5-7):
 
 * ``x`` vertical upward, ``y`` horizontal, gravity along ``-x``;
 * stresses tension positive, ``sxx = -p + q cos 2psi``, ``syy = -p - q cos 2psi``,
@@ -157,7 +157,7 @@ def wall_psi(outward_normal_angle, phi, phi_w, state, psi_ref=0.0):
         passive:  delta = s_t (pi - omega - phi_w)     (s1 close to the wall: high wall pressure)
         active:   delta = s_t (omega - phi_w)
 
-    For the right wall of a hopper, ``y = x tan(theta_w)``, this is the physics notes'
+    For the right wall of a hopper, ``y = x tan(theta_w)``, this is
     ``psi_w = theta_w + (omega + phi_w)/2`` (passive) and
     ``theta_w + pi/2 - (omega - phi_w)/2`` (active).  ``phi_w >= phi`` is a fully rough wall:
     ``phi_w`` is replaced by ``phi`` (``omega = pi/2``) and both states give the same
@@ -389,7 +389,7 @@ def type_margin(line_angle, psi, phi, same_signs):
     marched downward) that holds when the angle ``gamma`` between the line and ``s1`` exceeds
     ``eps``; for mixed signs (the active state) when it is below ``eps``.  The margin is
     ``gamma - eps`` or ``eps - gamma``: positive spacelike, negative timelike, zero
-    characteristic (physics notes, section 5).
+    characteristic (at every line node the upstream side is spacelike, the downstream timelike).
     """
     gamma = abs(((line_angle - psi) + 0.5 * math.pi) % math.pi - 0.5 * math.pi)
     eps = float(eps_angle(phi))

@@ -55,7 +55,7 @@ _RESULT_ROWS = (
     ("granflow_version", "", "granflow version"),
 )
 
-#: A conical run's resultants are over the full circumference (README, Conical hoppers).
+#: A conical run's resultants are over the full circumference (docs/conical.md).
 _CONICAL_ROWS = {
     "wall_force_normal": ("N", "normal force on the whole conical wall"),
     "wall_force_shear": ("N", "shear force on the whole conical wall"),

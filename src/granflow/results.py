@@ -53,7 +53,7 @@ class HopperResult:
         Key results (JSON-serialisable), as written to ``summary.json``.
     field : dict of ndarray
         Per node: ``x, y`` (m), ``p`` (Pa), ``psi`` (rad, in [0, pi)), ``region``, the net
-        indices ``alpha_line, beta_line, generation`` and ``below_outlet``; see the README.
+        indices ``alpha_line, beta_line, generation`` and ``below_outlet``; see docs/results.md.
     wall : dict of ndarray
         Columns of ``wall.csv`` (:data:`WALL_COLUMNS`).
     """

@@ -1,7 +1,7 @@
 """The double-shearing velocity field on a computed stress net (reference paper eqs. 10-11).
 
 The velocity characteristics are the stress characteristics.  Along each family, with ``ds``
-the arc length along ``(cos chi, sin chi)`` (physics notes, section 4),
+the arc length along ``(cos chi, sin chi)`` (eqs. 10-11 written along the characteristics),
 
     alpha:  sin(psi + eps) du - cos(psi + eps) dv = sin(phi) (u psi_x + v psi_y) ds
     beta:   sin(psi - eps) du - cos(psi - eps) dv = sin(phi) (u psi_x + v psi_y) ds
