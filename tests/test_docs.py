@@ -100,3 +100,25 @@ def test_the_readme_starts_with_the_set_up_commands_ci_runs():
 
 def test_the_readme_fits_on_a_screen():
     assert len((ROOT / "README.md").read_text(encoding="utf-8").splitlines()) <= 60
+
+
+def test_the_readme_python_example_and_command_line_run(tmp_path):
+    """The README's Python example and its command line, as written, in a fresh folder."""
+    import shlex
+    import subprocess
+    import sys
+
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    example = re.search(r"```python\n(.*?)```", readme, flags=re.S).group(1)
+    assert len(example.strip().splitlines()) == 5
+    done = subprocess.run([sys.executable, "-c", example], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "9 lines" in done.stdout and (tmp_path / "results" / "wall.csv").is_file()
+    command = re.findall(r"```bash\n(.*?)```", readme, flags=re.S)[1].strip()
+    args = shlex.split(command)
+    assert args[0] == "granflow" and len(command.splitlines()) == 1
+    done = subprocess.run([sys.executable, "-m", "granflow", *args[1:]], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    out = args[args.index("--out") + 1]
+    assert (tmp_path / out / "summary.json").is_file()
