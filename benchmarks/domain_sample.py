@@ -1,4 +1,4 @@
-"""Random sample of the wedge flat-top domain (README, Solvable domain).
+"""Random sample of the wedge flat-top domain (docs/solvable_domain.md).
 
 Case ``i`` draws theta_w in [10, 40], phi in [20, 45] (deg), the surcharge from 0, 1000 and
 5000 Pa and the state from ``random.Random(i)``, and phi_w in [0, phi + 5] from

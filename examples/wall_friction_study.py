@@ -7,7 +7,7 @@ smoothest wall for scale.  Run ``python examples/wall_friction_study.py [--resol
 
 A run that stops with a numerical error (possible on very coarse nets of this steep hopper,
 whose lines are within a few degrees of a characteristic) is reported and left out of the
-figure (see the README's limits).
+figure (see docs/limits.md).
 """
 
 import argparse

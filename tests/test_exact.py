@@ -3,7 +3,7 @@
 The radial fields are checked against the equations they must satisfy, written independently of the
 ODE system that produces them: the Cartesian equilibrium equations (plane and axisymmetric) by
 central finite differences, the wall traction condition through granflow.physics, and the
-double-shearing velocity relations of physics.md section 4.
+double-shearing velocity relations (the reference paper's eqs. 10-11).
 
 Tolerances: central differences with step h on fields of unit scale have truncation error
 ~ h^2 |f'''| / 6 ~ 1e-9 for h = 1e-4 and round-off ~ 1e-12 / h ~ 1e-8 (dense-output accuracy of the
@@ -61,7 +61,7 @@ def plane_residuals(stress, x, y, unit_weight):
 
 
 def axisymmetric_residuals(stress, hoop, x, y, unit_weight):
-    """physics.md section 7, the axisymmetric equilibrium equations (y = distance from the axis):
+    """The axisymmetric equilibrium equations (docs/axisymmetric.md, section 1) (y = distance from the axis):
 
     d sxx/dx + d sxy/dy + sxy/y = rho g,   d sxy/dx + d syy/dy + (syy - s_hoop)/y = 0.
     """
@@ -320,7 +320,7 @@ def test_fully_rough_jenike_wall_is_an_envelope_not_a_goursat_characteristic():
 
 
 def test_arc_cauchy_margin():
-    """physics.md section 6: the arc r = R is a valid Cauchy line while psi - theta < pi/4 - phi/2.
+    """The arc r = R is a valid Cauchy line while psi - theta < pi/4 - phi/2.
 
     At phi = 30 degrees and a steep wall, max |psi - theta| is the wall value (omega + phi_w)/2,
     which reaches 30 degrees at tan(phi_w) = sqrt(3)/5 (phi_w = 19.1066 degrees).
@@ -392,7 +392,7 @@ def test_velocity_profile_ode(wedge_fields, case):
 
 @pytest.mark.parametrize("case", CASES)
 def test_velocity_satisfies_double_shearing_relations(wedge_fields, case):
-    """physics.md section 4: along alpha, sin(psi+eps) du - cos(psi+eps) dv = sin(phi) (u.grad psi) ds.
+    """Eqs. 10-11 along the characteristics: along alpha, sin(psi+eps) du - cos(psi+eps) dv = sin(phi) (u.grad psi) ds.
 
     In the radial field u . grad psi = 0, so the velocity change along each characteristic is
     parallel to the other family.  Directional derivatives by central differences.

@@ -15,7 +15,7 @@ from granflow.errors import CrossingCharacteristicsError, NumericalError, Parame
 from granflow.verify import radial_hopper_errors
 
 # A cone whose first line reaches the outlet before it nears the axis (top diameter 2 m,
-# outlet 1.8 m): a complete flat-top run with a discontinuity (README, Conical hoppers).
+# outlet 1.8 m): a complete flat-top run with a discontinuity (docs/conical.md).
 WIDE_OUTLET = dict(geometry="conical", outlet_width=1.8)
 
 
@@ -226,7 +226,7 @@ def test_default_cone_stops_where_its_first_line_nears_the_axis():
     with pytest.raises(NumericalError, match="cannot be continued toward the axis") as info:
         granflow.solve_hopper(geometry="conical", resolution=8)
     assert "line 1" in str(info.value)
-    assert info.value.limit == "cone_largest_jump"  # a named physical limit (README, solvable domain)
+    assert info.value.limit == "cone_largest_jump"  # a named physical limit (docs/solvable_domain.md)
 
 
 def test_default_cone_line_reaches_the_largest_jump_at_a_converged_distance_from_the_axis():
@@ -239,7 +239,7 @@ def test_default_cone_line_reaches_the_largest_jump_at_a_converged_distance_from
     the continuum problem, not of the net.  (A line meeting the axis at right angles, the one line
     that needs no reflected line, carries exactly that largest jump and leaves psi = 90 deg on the
     axis below it, where the discharge hoop stress, the major one, differs from sigma_y, the minor
-    one: the hoop terms are singular there too.  README, Conical hoppers.)"""
+    one: the hoop terms are singular there too.  docs/conical.md.)"""
     bound = (1.0 - math.sin(math.radians(30.0))) / (1.0 + math.sin(math.radians(30.0)))
     turns = []
     for n in (24, 48, 96):

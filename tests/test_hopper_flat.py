@@ -1,4 +1,4 @@
-"""The flat-top hopper with stress discontinuities (reference paper section 4, physics notes section 5)."""
+"""The flat-top hopper with stress discontinuities (reference paper section 4; docs/model.md)."""
 
 import math
 

@@ -108,7 +108,7 @@ def test_radial_top_is_for_discharge_only():
 
 
 def test_rough_wall_makes_the_arc_characteristic():
-    # physics notes section 6: at phi = 30 the arc is a Cauchy line only below phi_w ~ 19 deg
+    # docs/solvable_domain.md: at phi = 30 the arc is a Cauchy line only below phi_w ~ 19 deg
     granflow.solve_hopper(top="radial", phi_w=18.0, resolution=8)
     with pytest.raises(CharacteristicCurveError, match="characteristic"):
         granflow.solve_hopper(top="radial", phi_w=20.0, resolution=8)

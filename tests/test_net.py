@@ -66,7 +66,7 @@ def test_corrector_that_does_not_converge_is_reported():
 
 
 def test_lancellotta_wall_fan_and_its_discontinuity_approximation():
-    """A fan at the top of a frictional wall (physics notes, section 6), and fans replaced by jumps."""
+    """A fan at the top of a frictional wall (Lancellotta 2002), and fans replaced by jumps."""
     import math
 
     from granflow import exact

@@ -144,7 +144,7 @@ def test_the_fully_rough_free_surface_corner_is_traced_in_its_corner_field():
 def test_fully_rough_radial_top_stops_where_its_arc_is_characteristic():
     """The one fully rough wedge that does not solve (it was a strict xfail named
     ``test_fully_rough_wall_solves``): the radial top's arc carries Cauchy data only while no
-    characteristic runs along it, at phi = 30 for phi_w below about 19 deg (README, radial top),
+    characteristic runs along it, at phi = 30 for phi_w below about 19 deg (docs/model.md, radial top),
     so a fully rough wall stops there, as every wall above 19 deg does, with the documented
     ``CharacteristicCurveError`` on the top arc next to the wall.  (The fully rough cone's
     failures are asserted in tests/test_hopper_conical.py.)"""
@@ -266,7 +266,7 @@ def test_fully_rough_wall_with_a_surcharge_solves(rough_run):
     x_top = result.summary["x_top"]
     residual = [abs(checks.vertical_balance(result, f * x_top)) for f in (0.8, 0.5, 0.2)]
     assert max(residual) < 1e-3
-    # mass conservation: the flux through horizontal sections is the outlet's (README, 3e-3 at
+    # mass conservation: the flux through horizontal sections is the outlet's (docs/verification.md, 3e-3 at
     # resolution 12 for the ordinary default case; 4e-4 here)
     flux = [checks.section_flux(result, f * x_top) for f in (0.9, 0.6, 0.3)]
     np.testing.assert_allclose(flux, result.summary["discharge_rate"], rtol=3e-3)
@@ -524,7 +524,7 @@ VALID_INPUTS = st.fixed_dictionaries({
     "inlet_velocity": _fraction(0.01, 2.0),
     "resolution": st.integers(6, 10),
 })
-#: Inputs drawn inside the solvable domain the README states (:func:`granflow.limits.documented_domain`):
+#: Inputs drawn inside the solvable domain of docs/solvable_domain.md (:func:`granflow.limits.documented_domain`):
 #: the wedge's flat top, its angles, every wall friction and surcharge, both states.
 DOMAIN_INPUTS = st.fixed_dictionaries({
     **VALID_INPUTS.wrapped_strategy.mapping,
@@ -599,8 +599,8 @@ def _check_solved(result, inputs):
 def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled):
     """Inside the documented domain (:func:`granflow.limits.documented_domain`) a run must solve
     and pass its checks, or stop at a named physical limit (an error whose ``limit`` is set), or
-    be one of the README's known solver failures (one-line errors, counted); outside it, it solves
-    or stops with a documented one-line error.  At least ``MIN_INSIDE_SHARE`` of the examples
+    be one of the known solver failures of docs/solvable_domain.md (one-line errors, counted);
+    outside it, it solves or stops with a documented one-line error.  At least ``MIN_INSIDE_SHARE`` of the examples
     inside solve, so a solver that fails everywhere fails this test."""
     inside = []
 
@@ -622,7 +622,7 @@ def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled
             assert time.process_time() - start < CPU_SECONDS_PER_EXAMPLE, inputs
             named = getattr(exc, "limit", None)
             if limit is None:
-                # a named limit, or a solver failure inside the domain: one of the README's known
+                # a named limit, or a solver failure inside the domain: one of the documented known
                 # failures (counted below)
                 inside[-1] = "limit inside" if named else f"failed inside: {exc!r} for {inputs}"
             event(f"outside ({limit}): {type(exc).__name__}" if limit else f"named limit {named}")
@@ -640,10 +640,10 @@ def test_every_valid_input_gives_a_checked_result_or_a_documented_error(compiled
     failed = [outcome for outcome in inside if outcome.startswith("failed inside")]
     in_domain = len(failed) + inside.count("solved inside") + inside.count("limit inside")
     assert inside.count("solved inside") >= max(5, MIN_INSIDE_SHARE * in_domain), collections.Counter(inside)
-    # The README's known solver failures inside the domain (7.5 % of the random sample's runs)
+    # The known solver failures of docs/solvable_domain.md inside the domain (7.5 % of the random sample's runs)
     # are counted, not failures: hypothesis draws the domain's edges (theta_w = 10 and 40,
     # phi_w = 0), where they cluster, and their count over its draws varied from 1 to 6 of 22
-    # between runs of the whole suite.  The random sample of the README measures them; every one
+    # between runs of the whole suite.  The random sample of docs/solvable_domain.md measures them; every one
     # is still a one-line NumericalError (asserted above).
     print(f"{len(failed)} known solver failure(s) among {in_domain} draws inside the domain")
 

@@ -161,7 +161,7 @@ def test_marched_ordinary_corner_region_converges_to_the_traced_one(monkeypatch)
 
 def test_rough_free_surface_balance_and_flux_converge(runs):
     """Global vertical balance and the mass flux through horizontal sections converge at second
-    order (README: balance 1.2e-3, 2.3e-4, 5.9e-5 at the section 0.8 x_top for resolutions 12,
+    order (docs/limits.md: balance 1.2e-3, 2.3e-4, 5.9e-5 at the section 0.8 x_top for resolutions 12,
     24, 48; flux spread 1.1e-2, 2.2e-3, 5.1e-4)."""
     balance, flux = [], []
     for n in (12, 24):

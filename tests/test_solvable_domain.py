@@ -1,5 +1,5 @@
-"""The solvable domain the README states (its section "Solvable domain",
-:func:`granflow.limits.documented_domain`), and walks across the boundaries that have a formula:
+"""The solvable domain of docs/solvable_domain.md (:func:`granflow.limits.documented_domain`),
+and walks across the boundaries that have a formula:
 on one side a run solves, on the other it solves with the other structure or stops at the named
 physical limit, at every resolution tested."""
 
@@ -44,7 +44,7 @@ def test_the_radial_top_stops_exactly_where_its_arc_turns_characteristic(phi):
     not its chords, which moved the limit by half a chord's turn: at resolution 12 a wall friction
     0.3 deg below it stopped); well below it the run solves.  (Within about 1 deg below the limit
     the coarsest nets still fold next to the wall, where the arc is nearly characteristic: at
-    phi = 25, phi_w = 17 (limit 18.0) resolution 12 folds and 24 solves; README, Solvable domain.)"""
+    phi = 25, phi_w = 17 (limit 18.0) resolution 12 folds and 24 solves; docs/solvable_domain.md.)"""
     limit = limits.radial_top_wall_friction_limit(phi)
     s = math.sin(math.radians(phi))
     assert math.sin(math.radians(limit)) / s == pytest.approx(math.cos(math.radians(phi + limit)), rel=1e-12)

@@ -1,4 +1,4 @@
-"""The double-shearing velocity engine (physics notes, section 4) on single nets."""
+"""The double-shearing velocity engine (the reference paper's eqs. 10-11) on single nets."""
 
 import math
 
