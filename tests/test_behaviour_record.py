@@ -18,8 +18,9 @@ column of the wall table, row by row.
 
 Why ``1e-9``: far above the round-off differences between machines and between equivalent
 orderings of the same floating-point operations (the largest observed between two machines
-was 4e-12), and far below any change of the discretisation (a change of resolution, of a seed
-or of a unit process moves these numbers by 1e-6 or more).  A value that is zero by
+was 4e-12), and far below any change of the discretisation: one more interval of resolution
+(24 -> 25 in the default case) moves ``wall_sigma_n_mean`` by 6.8e-6, ``wall_sigma_n_max`` by
+2.6e-5, the first wall reflection by 1.9e-5 and ``discharge_rate`` by 1.3e-4.  A value that is zero by
 construction (``y`` on the axis, the free surface's ``sigma_n``) has no relative scale: a
 summary number is compared with an absolute floor of ``ATOL_SUMMARY``, a wall column with a
 floor of ``RTOL`` times the column's largest magnitude.
