@@ -221,7 +221,7 @@ def test_a_numerical_failure_explains_itself_and_a_physical_limit_names_itself()
     assert plain.explain().endswith("inside the solvable domain, so this is a solver failure: please report it "
                                     "with the command line")
     plain.outside_domain = "phi outside [20, 45] deg"
-    assert plain.explain().endswith("outside the solvable domain the README states: phi outside [20, 45] deg")
+    assert plain.explain().endswith("outside the solvable domain of docs/solvable_domain.md: phi outside [20, 45] deg")
     for key, (what, change) in PHYSICAL_LIMITS.items():
         limited = NumericalError("detail", limit=key)
         assert limited.explain() == f"{what}. {change}"

@@ -92,10 +92,11 @@ class NumericalError(GranflowError, RuntimeError):
             return f"{what}{place}. {change}"
         outside = getattr(self, "outside_domain", None)
         if outside is None:  # not decided (the Python API): say what each answer means
-            return (f"{self.plain}{place}. Inside the solvable domain (README) this is a solver failure: "
-                    "please report it with the command line")
+            return (f"{self.plain}{place}. Inside the solvable domain (docs/solvable_domain.md) this is a "
+                    "solver failure: please report it with the command line")
         if outside:
-            return f"{self.plain}{place}. These inputs lie outside the solvable domain the README states: {outside}"
+            return (f"{self.plain}{place}. These inputs lie outside the solvable domain of "
+                    f"docs/solvable_domain.md: {outside}")
         return (f"{self.plain}{place}. These inputs lie inside the solvable domain, so this is a solver "
                 "failure: please report it with the command line")
 

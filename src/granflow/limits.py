@@ -416,7 +416,7 @@ def documented_domain(inputs: dict) -> str | None:
     if values["top"] == "radial":
         return None
     if values["geometry"] != "wedge":
-        return "a cone's flat top (README, Conical hoppers: it solves where its first line reaches the outlet)"
+        return "a cone's flat top (docs/conical.md: it solves where its first line reaches the outlet)"
     low, high = DOMAIN_THETA_W
     if not low <= values["theta_w"] <= high:
         return f"theta_w outside [{low:g}, {high:g}] deg"

@@ -149,7 +149,7 @@ def render(summary, figures=()):
         parts.append(_table(("region", "from x (m)", "to x (m)", "peak / radial", "trough / radial",
                              "mean / radial"), [[t[k] for k in keys] for t in teeth]))
     parts.append('<p class="note">Every file of the results folder and every key is described in the '
-                 "granflow README.</p>")
+                 "granflow documentation, docs/results.md.</p>")
     parts.append("</body></html>\n")
     return "\n".join(parts)
 
