@@ -122,3 +122,38 @@ def test_the_readme_python_example_and_command_line_run(tmp_path):
     assert done.returncode == 0, done.stderr
     out = args[args.index("--out") + 1]
     assert (tmp_path / out / "summary.json").is_file()
+
+
+def _imports():
+    """``{module: set of granflow modules it imports}`` for the modules of ``src/granflow``."""
+    import ast
+
+    found = {}
+    for path in sorted((ROOT / "src" / "granflow").glob("*.py")):
+        names = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.level == 1:
+                names |= {node.module.split(".")[0]} if node.module else {a.name for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("granflow."):
+                names.add(node.module.split(".")[1])
+        found[path.stem] = names
+    return found
+
+
+def test_the_architecture_diagram_draws_the_imports():
+    """docs/architecture.md's Mermaid diagram: one node per module (``errors``, ``_version`` and
+    ``__main__`` left out, as the page says) and an arrow ``A --> B`` exactly where ``A``
+    imports ``B``."""
+    page = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
+    diagram = re.search(r"```mermaid\n(.*?)```", page, flags=re.S).group(1)
+    module = {"package": "__init__", "kernels": "_kernels", "workers": "_workers", "first_run": "_first_run",
+              "files": "_files"}
+    nodes = {module.get(n, n) for n in re.findall(r"^\s+(\w+)\[\"", diagram, flags=re.M)}
+    left_out = {"errors", "_version", "__main__"}
+    imports = _imports()
+    assert nodes == set(imports) - left_out
+    drawn = set()
+    for source, targets in re.findall(r"^\s+(\w+) --> (.+)$", diagram, flags=re.M):
+        drawn |= {(module.get(source, source), module.get(t.strip(), t.strip())) for t in targets.split("&")}
+    actual = {(a, b) for a, bs in imports.items() for b in bs if a in nodes and b in nodes}
+    assert drawn == actual, f"not imports: {sorted(drawn - actual)}; not drawn: {sorted(actual - drawn)}"
