@@ -55,7 +55,7 @@ _RESULT_ROWS = (
     ("granflow_version", "", "granflow version"),
 )
 
-#: A conical run's resultants are over the full circumference (README, Conical hoppers).
+#: A conical run's resultants are over the full circumference (docs/conical.md).
 _CONICAL_ROWS = {
     "wall_force_normal": ("N", "normal force on the whole conical wall"),
     "wall_force_shear": ("N", "shear force on the whole conical wall"),
@@ -149,7 +149,7 @@ def render(summary, figures=()):
         parts.append(_table(("region", "from x (m)", "to x (m)", "peak / radial", "trough / radial",
                              "mean / radial"), [[t[k] for k in keys] for t in teeth]))
     parts.append('<p class="note">Every file of the results folder and every key is described in the '
-                 "granflow README.</p>")
+                 "granflow documentation, docs/results.md.</p>")
     parts.append("</body></html>\n")
     return "\n".join(parts)
 
