@@ -13,7 +13,7 @@ but the default run at resolution 12, so the module takes well under a minute wa
 
 What is compared: every leaf of ``summary.json`` (numbers at ``RTOL``, integers, strings and
 booleans exactly: counts of nodes, generations, lines, their families and ends) except the
-ones that are not behaviour (:data:`SKIP`: ``runtime_s``, ``granflow_version``), and every
+ones that are not behaviour (:data:`SKIP`: ``runtime_s``, ``compile_s``, ``granflow_version``), and every
 column of the wall table, row by row.
 
 Why ``1e-9``: far above the round-off differences between machines and between equivalent
@@ -52,7 +52,7 @@ RTOL = 1e-9
 #: Absolute floor of a summary number (SI units): below round-off of any non-zero quantity.
 ATOL_SUMMARY = 1e-12
 #: Summary keys that are not behaviour: timing and the version string.
-SKIP = frozenset({"runtime_s", "granflow_version"})
+SKIP = frozenset({"runtime_s", "compile_s", "granflow_version"})
 
 #: The recorded cases: name -> keyword inputs of ``granflow.solve_hopper``.
 CASES = {
