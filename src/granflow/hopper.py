@@ -92,8 +92,7 @@ def solve_hopper(problem: HopperProblem | None = None, **inputs) -> HopperResult
         net would not fit in the memory available (``resolution``, :func:`granflow.limits.check_memory`).
     NumericalError
         A region could not be built (characteristic data, folding net, no convergence), or, in
-        a flat-top cone, the first line cannot be continued toward the axis (README, Conical
-        hoppers).
+        a flat-top cone, the first line cannot be continued toward the axis (docs/conical.md).
     """
     if problem is None:
         problem = HopperProblem.from_inputs(**inputs)
@@ -350,7 +349,8 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         "axis": axis_psi(state, psi_top),
     }
     boundaries = {name: LineBoundary(*hopper.lines[name], boundary_psi[name], name=name) for name in ("axis", "wall")}
-    # phi_w >= phi: a fully rough wall, itself an alpha line (physics notes, section 2)
+    # phi_w >= phi: a fully rough wall, itself an alpha line (the traction ratio on it is tan(phi):
+    # the material shears along it)
     rough = geo.phi_w_rad >= law.phi
 
     y = np.linspace(0.0, half, n + 1)
@@ -625,7 +625,7 @@ def _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n):
         # changes sign; below that the rough wall state of this structure cannot be carried.
         error = NumericalError("conical hopper, fully rough filling wall: the alpha lines leaving the wall (its "
                                "envelope) stop curving into the material and the fan's net leaves the wall "
-                               f"(README, Conical hoppers); cause: {exc}", limit="cone_rough_filling_envelope")
+                               f"(docs/conical.md); cause: {exc}", limit="cone_rough_filling_envelope")
         error.where, error.point = exc.where, exc.point
         raise error from exc
     # The fan's nodes before the last lie at the corner with psi between the two states: not wall
@@ -698,7 +698,7 @@ def _rough_wall_region(law, hopper, vertex, plus, plus_state, plus_orientation, 
     """The region below a vertex on a fully rough wall, marched from the vertex as a Goursat problem.
 
     With ``phi_w >= phi`` the wall state ``psi_w = theta_w + eps`` makes the wall an alpha line
-    (physics notes, section 2): no alpha characteristic arrives at it, the wall carries data of
+    (the traction ratio on it is ``tan(phi)``: the material shears along it): no alpha characteristic arrives at it, the wall carries data of
     its own (``psi_w``, and ``p`` from the alpha relation along the wall from the vertex state:
     ``dp/ds = (rho g / cos phi) cos(theta_w + phi)`` down the wall, ``p`` linear), the beta lines
     leave it toward the discontinuity, and the alpha lines start on the discontinuity.  So the
@@ -798,8 +798,8 @@ def _conical_axis_failure(line, cause, phi):
         text = (f"conical hopper: {line.name} reaches the axis at x={last['x']:.4g} m (psi- - psi+ = "
                 f"{jump:.1f} deg), but the region below it cannot be completed next to the axis: its psi "
                 f"there is not the axis value, so its hoop-stress terms (~1/y) are singular, and the wedge's "
-                f"structure of lines reflecting at the axis does not carry over to the cone (README, Conical "
-                f"hoppers); cause: {cause}")
+                f"structure of lines reflecting at the axis does not carry over to the cone (docs/conical.md); "
+                f"cause: {cause}")
         return NumericalError(text, limit="cone_axis_region")
     turn = _line_turn_point(line)
     if turn is None and last["y"] > 0.25 * line.nodes[0]["y"]:
@@ -808,8 +808,8 @@ def _conical_axis_failure(line, cause, phi):
         text = (f"conical hopper: {line.name} cannot be continued toward the axis; near the axis the hoop-stress "
                 f"terms (~1/y) of the region below it, whose psi is not the axis value, turn its minus-side "
                 f"state (psi- - psi+ = {jump:.1f} deg at its last node, {len(line.nodes)} nodes), and the "
-                f"wedge's structure of lines reflecting at the axis does not carry over to the cone (README, "
-                f"Conical hoppers); cause: {cause}")
+                f"wedge's structure of lines reflecting at the axis does not carry over to the cone "
+                f"(docs/conical.md); cause: {cause}")
         return NumericalError(text, line.name, (last["x"], last["y"]), limit="cone_largest_jump")
     bound = (1.0 - math.sin(phi)) / (1.0 + math.sin(phi))
     near_axis = turn["y"] < 0.25 * line.nodes[0]["y"]
@@ -818,7 +818,7 @@ def _conical_axis_failure(line, cause, phi):
     text = (f"conical hopper: {line.name} cannot be continued toward the axis: the hoop-stress terms (~1/y) of "
             f"the region below it (psi not the axis value) lower p- until the jump is the largest a "
             f"discontinuity can carry (p-/p+ = (1 - sin phi)/(1 + sin phi) = {bound:.3f}, psi jumping 90 deg, "
-            f"the line horizontal), {turn['y']:.3g} m from the axis{where} (README, Conical hoppers); "
+            f"the line horizontal), {turn['y']:.3g} m from the axis{where} (docs/conical.md); "
             f"cause: {cause}")
     error = NumericalError(text, f"{line.name} turns horizontal", (turn["x"], turn["y"]), limit="cone_largest_jump")
     error.line_turn = turn
