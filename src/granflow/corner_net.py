@@ -35,7 +35,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from .errors import NumericalError
 from .net import DiscontinuityBoundary, Net
@@ -67,6 +66,8 @@ class _Characteristics:
         if not (np.all(np.isfinite(da)) and np.all(np.isfinite(db))):
             raise NumericalError("a characteristic of the corner field turns radial inside the corner region",
                                  "corner region")
+        from scipy.interpolate import CubicSpline  # (0.3 s to import: only a traced corner needs it)
+
         # The field itself as splines in t (the dense ODE output is slow to evaluate at every
         # node), on the grid and 100 more points crowding toward the wall, where the layer's
         # higher terms need them: largest error 4e-11 in s, 2e-10 in psi (1e-7 without them).

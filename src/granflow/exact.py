@@ -58,12 +58,33 @@ import os
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq, minimize_scalar
 
 from .errors import CharacteristicCurveError, NoSolutionError, ParameterError
 from .physics import PASSIVE, normalise_state, wall_psi
 from ._files import atomic_file
+
+
+# scipy.integrate and scipy.optimize take 0.3-0.7 s to import: only the paths that integrate
+# or shoot (a free-surface corner, the radial field, the critical angles) pay for them.
+def solve_ivp(*args, **kwargs):
+    """:func:`scipy.integrate.solve_ivp`, imported on first use."""
+    from scipy.integrate import solve_ivp as _solve_ivp
+
+    return _solve_ivp(*args, **kwargs)
+
+
+def brentq(*args, **kwargs):
+    """:func:`scipy.optimize.brentq`, imported on first use."""
+    from scipy.optimize import brentq as _brentq
+
+    return _brentq(*args, **kwargs)
+
+
+def minimize_scalar(*args, **kwargs):
+    """:func:`scipy.optimize.minimize_scalar`, imported on first use."""
+    from scipy.optimize import minimize_scalar as _minimize_scalar
+
+    return _minimize_scalar(*args, **kwargs)
 from ._version import __version__
 
 with open(__file__, "rb") as _source:
