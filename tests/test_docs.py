@@ -125,18 +125,39 @@ def test_the_readme_python_example_and_command_line_run(tmp_path):
 
 
 def _imports():
-    """``{module: set of granflow modules it imports}`` for the modules of ``src/granflow``."""
+    """``{module: set of granflow modules it imports}`` for the modules of ``src/granflow`` and its
+    subpackages (``silo.solve``; a subpackage's ``__init__`` is the subpackage, ``silo``)."""
     import ast
 
+    package = ROOT / "src" / "granflow"
+    paths = sorted(package.rglob("*.py"))
+    modules = {}
+    for path in paths:
+        parts = list(path.relative_to(package).with_suffix("").parts)
+        if parts[-1] == "__init__" and len(parts) > 1:
+            parts = parts[:-1]
+        modules[path] = ".".join(parts)
+    known = set(modules.values())
+
+    def resolve(parts):
+        # the longest known module that the dotted name starts with (a name imported from a module
+        # is that module's)
+        for n in range(len(parts), 0, -1):
+            if ".".join(parts[:n]) in known:
+                return ".".join(parts[:n])
+        return parts[0]
+
     found = {}
-    for path in sorted((ROOT / "src" / "granflow").glob("*.py")):
+    for path, name in modules.items():
+        base = list(path.relative_to(package).parent.parts)  # the package the module is in
         names = set()
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            if isinstance(node, ast.ImportFrom) and node.level == 1:
-                names |= {node.module.split(".")[0]} if node.module else {a.name for a in node.names}
+            if isinstance(node, ast.ImportFrom) and node.level >= 1:
+                where = base[:len(base) - (node.level - 1)] + (node.module.split(".") if node.module else [])
+                names |= {resolve(where + [a.name]) for a in node.names}
             elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith("granflow."):
-                names.add(node.module.split(".")[1])
-        found[path.stem] = names
+                names |= {resolve(node.module.split(".")[1:] + [a.name]) for a in node.names}
+        found[name] = names - {name}
     return found
 
 
@@ -148,12 +169,21 @@ def test_the_architecture_diagram_draws_the_imports():
     diagram = re.search(r"```mermaid\n(.*?)```", page, flags=re.S).group(1)
     module = {"package": "__init__", "kernels": "_kernels", "workers": "_workers", "first_run": "_first_run",
               "files": "_files"}
-    nodes = {module.get(n, n) for n in re.findall(r"^\s+(\w+)\[\"", diagram, flags=re.M)}
+    subpackages = [p.name for p in (ROOT / "src" / "granflow").iterdir() if (p / "__init__.py").is_file()]
+
+    def name(node_id):
+        # a subpackage's module ``silo.solve`` is drawn as the node ``silo_solve``
+        for sub in subpackages:
+            if node_id.startswith(sub + "_"):
+                return sub + "." + node_id[len(sub) + 1:]
+        return module.get(node_id, node_id)
+
+    nodes = {name(n) for n in re.findall(r"^\s+(\w+)\[\"", diagram, flags=re.M)}
     left_out = {"errors", "_version", "__main__"}
     imports = _imports()
     assert nodes == set(imports) - left_out
     drawn = set()
     for source, targets in re.findall(r"^\s+(\w+) --> (.+)$", diagram, flags=re.M):
-        drawn |= {(module.get(source, source), module.get(t.strip(), t.strip())) for t in targets.split("&")}
+        drawn |= {(name(source), name(t.strip())) for t in targets.split("&")}
     actual = {(a, b) for a, bs in imports.items() for b in bs if a in nodes and b in nodes}
     assert drawn == actual, f"not imports: {sorted(drawn - actual)}; not drawn: {sorted(actual - drawn)}"

@@ -113,13 +113,14 @@ def test_marched_ordinary_corner_region_converges_to_the_traced_one(monkeypatch)
     marched corner region converges to the net traced in its exact corner field, node by node,
     with the same topology (positions 3.0e-2 -> 9.8e-3 of the distance to the corner from
     resolution 12 to 24)."""
-    from granflow import corner_net, hopper
+    from granflow import corner_net
+    from granflow.silo import diagnosis
 
     class Stop(Exception):
         pass
 
     got = {}
-    march, corner_field = hopper.march, exact.free_surface_corner
+    march, corner_field = diagnosis.march, exact.free_surface_corner
 
     def spy_field(*args):
         got["field"] = corner_field(*args)
@@ -132,7 +133,7 @@ def test_marched_ordinary_corner_region_converges_to_the_traced_one(monkeypatch)
             raise Stop
         return net
 
-    monkeypatch.setattr(hopper, "march", spy)
+    monkeypatch.setattr(diagnosis, "march", spy)  # the march of the regions below a line
     monkeypatch.setattr(exact, "free_surface_corner", spy_field)
     corner = (1.0 / math.tan(THETA_W), 1.0)
     errors = []

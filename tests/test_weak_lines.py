@@ -133,9 +133,9 @@ def test_weak_reflected_lines_solve_on_refined_seeds(inputs):
 def test_without_the_refined_seed_the_weak_lines_fail(monkeypatch):
     """The same case with the refinement disabled fails in a line region: what makes it solve is
     the finer seed, not some other change."""
-    from granflow import hopper
     from granflow.errors import NumericalError
+    from granflow.silo import vertices
 
-    monkeypatch.setattr(hopper, "MAX_SEED_INTERVALS", 12)
+    monkeypatch.setattr(vertices, "MAX_SEED_INTERVALS", 12)
     with pytest.raises(NumericalError, match="region"):
         granflow.solve_hopper(resolution=12, **REFINED[1])

@@ -25,7 +25,7 @@ __all__ = ["__version__", "solve_hopper", "load", "HopperProblem", "Material", "
 def __getattr__(name):
     # Lazy: `import granflow` (and so `granflow --help`) must not pull in scipy.
     if name == "solve_hopper":
-        from .hopper import solve_hopper
+        from .silo import solve_hopper
 
         return solve_hopper
     if name == "load":

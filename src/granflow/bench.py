@@ -80,7 +80,7 @@ def _process_seconds(args, repeat):
 # that had already run large cases measured twice the true figure.
 _MEMORY_PROBE = """
 import json, sys
-from granflow.hopper import solve_hopper
+from granflow.silo import solve_hopper
 from granflow.problem import HopperProblem
 
 def status_kib(key):
@@ -127,7 +127,7 @@ def _first_run():
 
 def _end_to_end(resolution, repeat):
     """Solve, velocity, assembly and the results folder (no figures) of the default hopper."""
-    from .hopper import solve_hopper
+    from .silo import solve_hopper
     from .problem import HopperProblem
 
     problem = HopperProblem(resolution=resolution)
@@ -142,16 +142,16 @@ def _end_to_end(resolution, repeat):
 
 def _radial_march(resolution):
     """The march of the radial-top problem alone (data preparation excluded)."""
-    from . import hopper
     from .problem import HopperProblem
+    from .silo.solve import _solve_radial_top
 
     problem = HopperProblem.from_inputs(top="radial", resolution=resolution)  # a single smooth region
-    solution = hopper._solve_radial_top(problem)
+    solution = _solve_radial_top(problem)
     return solution["regions"][0]["net"].node_count
 
 
 def _hopper_runs(top, resolutions, repeat):
-    from .hopper import solve_hopper
+    from .silo import solve_hopper
     from .problem import HopperProblem
 
     runs = []
@@ -168,7 +168,7 @@ CONICAL_CASES = (("radial_top", {"top": "radial", "theta_w": 20.0}), ("flat_top"
 
 def _conical_runs(resolutions, repeat):
     """Each conical case at each resolution, timed against the wedge of the same inputs."""
-    from .hopper import solve_hopper
+    from .silo import solve_hopper
     from .problem import HopperProblem
 
     runs = []
@@ -193,7 +193,7 @@ def run_benchmark(repeat=3, flat_resolutions=None, radial_resolutions=None, thro
     ``end_to_end_resolution`` to :data:`END_TO_END_RESOLUTION`; ``first_run=False`` leaves out the
     cold-cache run (it compiles every kernel: tens of seconds).
     """
-    from .hopper import solve_hopper
+    from .silo import solve_hopper
     from .problem import DEFAULT_RESOLUTION, HopperProblem
 
     flat_resolutions = flat_resolutions or [12, 24, 48, 96]

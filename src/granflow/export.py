@@ -377,7 +377,7 @@ def net_mesh(result):
         elif name == "below_outlet":
             more = (np.concatenate(extra["x"]) < result.summary["x_outlet"]).astype(np.uint8) if added else []
         elif name == "boundary":
-            more = np.full(added, 3, dtype=values.dtype)  # on a line (hopper.BOUNDARY_CODES)
+            more = np.full(added, 3, dtype=values.dtype)  # on a line (granflow.silo.assemble.BOUNDARY_CODES)
         elif values.dtype.kind == "f":
             more = np.full(added, np.nan)  # work_rate, strain_rate: not defined on a line
         else:

@@ -6,7 +6,7 @@ parameter) before anything large is allocated or written.
 
 **Memory of a run.**  The net has about ``c * resolution**2`` nodes, where ``c`` depends on the
 geometry (the number of regions the lines cut the hopper into, and the corner region of a rough
-free surface, traced on an ``hopper.TRACE_REFINE`` times finer seed), and the peak memory is
+free surface, traced on a ``granflow.silo.regions.TRACE_REFINE`` times finer seed), and the peak memory is
 about a fixed number of bytes per node (measured with ``ru_maxrss``, less the memory before the
 solve; default case at resolution 192, 7.9 M nodes: 199 bytes/node to solve, 572 to solve and
 write the results folder; rough free surface, ``phi_w = 35`` at 48, 1.5 M nodes: 314 and 651).
@@ -144,7 +144,7 @@ def sample(problem, resolution: int = ESTIMATE_RESOLUTION) -> Sample | None:
     from dataclasses import replace
 
     from .errors import GranflowError
-    from .hopper import solve_hopper
+    from .silo import solve_hopper
 
     key = replace(problem, resolution=resolution)
     if key not in _SAMPLES:

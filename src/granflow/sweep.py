@@ -205,7 +205,7 @@ def build_cases(base: dict, swept: dict) -> list:
 def solve_and_save(problem, out, figures=True, keep="all"):
     """Solve ``problem`` and write its results folder ``out``: what ``granflow hopper`` does
     (``keep``: the files kept, :meth:`HopperResult.save`)."""
-    from .hopper import solve_hopper
+    from .silo import solve_hopper
 
     result = solve_hopper(problem)
     result.save(out, figures=figures, keep=keep)

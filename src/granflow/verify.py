@@ -21,7 +21,7 @@ def radial_hopper_errors(resolution=None, theta_w=23.0, phi=30.0, phi_w=11.5, ge
     ``geometry`` is ``"wedge"`` or ``"conical"`` (the conical radial field, axisymmetric net).
     Returns ``(result, field, max_rel_error_p, max_abs_error_psi)``.
     """
-    from .hopper import solve_hopper
+    from .silo import solve_hopper
     from .problem import DEFAULT_RESOLUTION
 
     res = DEFAULT_RESOLUTION if resolution is None else resolution
@@ -70,7 +70,7 @@ def run_verification():
     r_axis = result.field["x"][k]
     add("radial-top hopper (Jenike field)", "p on the axis, lowest node",
         unit_weight * r_axis * field.s_axis, result.field["p"][k])
-    from .hopper import solve_hopper
+    from .silo import solve_hopper
 
     weightless = solve_hopper(density=0.0, surcharge=1000.0, resolution=8)
     ref = exact.weightless_hopper(math.radians(23.0), math.radians(30.0), math.radians(11.5), 1000.0, 2.0, 0.2)

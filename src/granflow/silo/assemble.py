@@ -1,0 +1,354 @@
+"""Assembly: from the regions' nets and lines to a :class:`~granflow.results.HopperResult` (the
+kept nodes, the wall table cut at the outlet, the line arrays and the summary)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import exact
+from .._version import __version__
+from ..errors import NumericalError, ParameterError
+from ..physics import type_margin, wall_tractions
+from ..problem import HopperProblem
+from ..results import HopperResult
+
+#: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
+BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
+
+
+def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
+    geo = problem.geometry
+    law = solution["law"]
+    x_out = geo.x_outlet
+    tol = 1e-12 * geo.top_width
+    line_arrays = [info["line"].arrays() for info in solution.get("lines", [])]
+    with_velocity = "u" in solution["regions"][0]
+    node_keys = ("x", "y", "p", "psi", "region") + (("u", "v") if with_velocity else ())
+    graphs = [_line_graph(a) for a in line_arrays]
+    # Keep what lies inside the hopper and above each region's downstream line; the node
+    # arrays are filled in place (one copy of each field, whatever the number of regions).
+    keeps = []
+    for region, info in enumerate(solution["regions"], start=1):
+        net = info["net"]
+        keep = (net.y >= -tol) & (net.y <= net.x * math.tan(geo.theta_w_rad) + tol)
+        if region <= len(graphs):
+            keep &= _above(graphs[region - 1], net.x, net.y, tol)
+        keeps.append(keep)
+    total = int(sum(int(np.count_nonzero(k)) for k in keeps))
+    dtypes = {"x": float, "y": float, "p": float, "psi": float, "region": np.int16, "a": np.int32,
+              "b": np.int32, "m": np.int32, "boundary": np.int8}
+    if with_velocity:
+        dtypes.update({k: float for k in ("u", "v", "work_rate", "strain_rate")})
+    nodes = {k: np.empty(total, dtype=d) for k, d in dtypes.items()}
+    wall_parts = []
+    below_outlet = []  # each region's first wall node below the outlet, kept or not
+    start = 0
+    for region, (info, keep) in enumerate(zip(solution["regions"], keeps), start=1):
+        flat = info["net"].flat()
+        codes = np.zeros(3, dtype=np.int8)
+        codes[1] = BOUNDARY_CODES.get(info["left"], BOUNDARY_CODES["line"] if info["left"].startswith("line") else 0)
+        codes[2] = BOUNDARY_CODES.get(info["right"], BOUNDARY_CODES["line"] if info["right"].startswith("line") else 0)
+        boundary = codes[flat["kind"]]
+        if info.get("top_corner_on_wall"):
+            # The last data point of the first row is the top corner, on the wall.
+            boundary[int(np.argmax(flat["y"][:info["net"].row_start[1]]))] = BOUNDARY_CODES["wall"]
+        part = slice(start, start + int(np.count_nonzero(keep)))
+        start = part.stop
+        for k in ("x", "y", "p", "psi", "a", "b", "m"):
+            nodes[k][part] = flat[k][keep]
+        nodes["region"][part] = region
+        nodes["boundary"][part] = boundary[keep]
+        if with_velocity:
+            for k in ("u", "v", "work_rate", "strain_rate"):
+                nodes[k][part] = info[k][keep]
+        on_wall = nodes["boundary"][part] == BOUNDARY_CODES["wall"]
+        wall_parts.append({k: nodes[k][part][on_wall] for k in node_keys})
+        below_outlet.append(_first_wall_node_below(info, flat, boundary, x_out, region, node_keys))
+    psi_w = solution["wall_psi"]
+    # Where a line meets the wall, one row per side: the plus side (region above) and the
+    # vertex state of the region below.  The top corner carries the first region's vertex state.
+    extra = {k: [] for k in node_keys}
+    for state in solution.get("wall_vertex_states", []):
+        for k in ("x", "y", "p", "region"):
+            extra[k].append(state[k])
+        extra["psi"].append(psi_w)
+        if with_velocity:
+            uv = solution["regions"][state["region"] - 1]["vertex_velocity"]
+            extra["u"].append(uv[0])
+            extra["v"].append(uv[1])
+    for k_line, (info, arrays) in enumerate(zip(solution.get("lines", []), line_arrays), start=1):
+        if info["line"].end_on == "wall":
+            extra["x"].append(arrays["x"][-1])
+            extra["y"].append(arrays["y"][-1])
+            extra["p"].append(arrays["p_plus"][-1])
+            extra["psi"].append(psi_w)
+            extra["region"].append(k_line)
+            if with_velocity:
+                extra["u"].append(info["u_plus"][-1])
+                extra["v"].append(info["v_plus"][-1])
+    if "wall_points" in solution:  # wall values read off a net that covers the wall
+        wall_parts.append(solution["wall_points"])
+    if extra["x"]:
+        wall_parts.append({k: np.asarray(v, dtype=float if k != "region" else np.int64) for k, v in extra.items()})
+    wall_nodes = {k: np.concatenate([w[k] for w in wall_parts]) for k in node_keys}
+    # from the top corner down; at a shared point the upper region first
+    order = np.lexsort((wall_nodes["region"], -wall_nodes["x"]))
+    wall_nodes = {k: v[order] for k, v in wall_nodes.items()}
+    if wall_nodes["x"].size and wall_nodes["x"].min() >= x_out:
+        # The last region on the wall keeps no wall node below the outlet: its downstream line
+        # reaches the outlet beside the wall and its first wall node below lies under that line
+        # (cut off with the nodes beyond it).  That node is still its own net's (the net goes on
+        # past the line), and the table ends at the outlet between it and the last one above.
+        extra_node = below_outlet[int(wall_nodes["region"][-1]) - 1]
+        if extra_node is not None:
+            wall_nodes = {k: np.append(v, extra_node[k]) for k, v in wall_nodes.items()}
+    sigma_n, tau = wall_tractions(wall_nodes["p"], wall_nodes["psi"], geo.wall_outward_normal, law.phi)
+    s_wall = np.hypot(wall_nodes["x"] - geo.x_top, wall_nodes["y"] - 0.5 * geo.top_width)
+    wall_table = {"x": wall_nodes["x"], "y": wall_nodes["y"], "s": s_wall, "sigma_n": sigma_n, "tau": tau}
+    if with_velocity:  # slip velocity, positive down the wall
+        theta_w = geo.theta_w_rad
+        wall_table["u_t"] = -(wall_nodes["u"] * math.cos(theta_w) + wall_nodes["v"] * math.sin(theta_w))
+    wall_table["region"] = wall_nodes["region"]
+    wall = _cut_at_outlet(wall_table, x_out)
+    field = {
+        "x": nodes["x"],
+        "y": nodes["y"],
+        "p": nodes["p"],
+        "psi": np.mod(nodes["psi"], math.pi, out=nodes["psi"]),
+        "region": nodes["region"],
+        "alpha_line": nodes["a"],
+        "beta_line": nodes["b"],
+        "generation": nodes["m"],
+        "boundary": nodes["boundary"],
+        "below_outlet": nodes["x"] < x_out,
+    }
+    if with_velocity:
+        field["u"], field["v"] = nodes["u"], nodes["v"]
+        field["work_rate"] = nodes["work_rate"]
+        field["strain_rate"] = nodes["strain_rate"]
+    discontinuities = []
+    for k, (info, arrays) in enumerate(zip(solution.get("lines", []), line_arrays), start=1):
+        line = info["line"]
+        for key in ("x", "y", "eta", "p_plus", "psi_plus", "p_minus", "psi_minus"):
+            values = arrays[key]
+            if key.startswith("psi"):
+                values = np.mod(values, math.pi)
+            field[f"disc{k}_{key}"] = values
+        margins = _line_type_margins(arrays, law.phi, solution["regions"][k - 1]["orientation"],
+                                     solution["regions"][k]["orientation"])
+        velocity_items = {}
+        if with_velocity:
+            for key in ("u_plus", "v_plus", "u_minus", "v_minus"):
+                field[f"disc{k}_{key}"] = np.asarray(info[key], dtype=float)
+            velocity_items = _line_velocity_summary(arrays, info, law.phi)
+        discontinuities.append({
+            "k": k,
+            "family": line.family,
+            "start": [float(arrays["x"][0]), float(arrays["y"][0])] if k > 1 else list(info["vertex"]),
+            "end": [float(arrays["x"][-1]), float(arrays["y"][-1])],
+            "start_on": info["start_on"],
+            "end_on": line.end_on or "outlet",
+            "nodes": int(arrays["x"].size),
+            "min_type_margin_deg": float(np.degrees(np.min(margins))),
+            **velocity_items,
+        })
+        if "seed_refinement" in info:  # the region below was marched on a finer seed (_refine_after)
+            discontinuities[-1]["seed_refinement"] = info["seed_refinement"]
+        if "weak_jump" in info:  # a weak jump taken as the characteristic (_weak_vertex_region)
+            discontinuities[-1]["weak_jump_deg"] = math.degrees(info["weak_jump"])
+    for item, info in zip(discontinuities, solution.get("lines", [])):
+        item["start"] = [float(info["vertex"][0]), float(info["vertex"][1])]
+    forces = _wall_forces(wall, geo.conical)
+    summary = {
+        "granflow_version": __version__,
+        "status": 0,
+        "message": f"solved the {problem.top}-top {geo.kind} hopper ({problem.state})",
+        "inputs": problem.inputs(),
+        "nodes": int(nodes["x"].size),
+        "regions": len(solution["regions"]),
+        "generations": [info["net"].generations for info in solution["regions"]],
+        "x_top": geo.x_top,
+        "x_outlet": x_out,
+        "wall_psi_deg": math.degrees(solution["wall_psi"]),
+        "discontinuities": discontinuities,
+        "wall_sigma_n_max": float(np.max(wall["sigma_n"])),
+        "wall_sigma_n_mean": float(_mean_over_wall(wall)),
+        "wall_force_normal": forces[0],
+        "wall_force_shear": forces[1],
+        "runtime_s": solution["runtime_s"],
+        "compile_s": solution["compile_s"],
+    }
+    if "radial" in solution:
+        field_ref = solution["radial"]
+        summary["radial_field"] = {
+            "s_axis": field_ref.s_axis,
+            "s_wall": field_ref.s_wall,
+            "psi_wall_deg": math.degrees(field_ref.psi_wall),
+            "wall_stress_ratio": field_ref.wall_stress_ratio,
+            "arc_radius": solution["radius"],
+        }
+    for name, values in field.items():
+        if values.dtype.kind == "f" and not np.all(np.isfinite(values)):
+            raise NumericalError(f"non-finite values in the field array {name!r}")
+    summary["wall_teeth"] = _wall_teeth(problem, wall, solution.get("radial"))
+    result = HopperResult(0, summary["message"], problem.inputs(), summary, field, wall)
+    result.solution = solution
+    from ..checks import section_force
+
+    summary["outlet_force"] = section_force(result, x_out)
+    if with_velocity:
+        from ..checks import section_flux
+
+        summary["discharge_rate"] = section_flux(result, x_out)
+        from ..checks import negative_work_fraction
+
+        summary["negative_work_fraction"] = negative_work_fraction(result)
+    else:
+        summary["velocity"] = "not computed: in the filling state the material is at rest"
+    for info in solution["regions"]:  # the result does not carry the triangulations along
+        info["net"].stats.pop("triangulation", None)
+    return result
+
+
+def _first_wall_node_below(info, flat, boundary, x_out, region, keys):
+    """The highest wall node of a region's net below the outlet (a dict of ``keys``), or None."""
+    below = np.flatnonzero((boundary == BOUNDARY_CODES["wall"]) & (flat["x"] < x_out))
+    if below.size == 0:
+        return None
+    i = below[np.argmax(flat["x"][below])]
+    values = {"x": flat["x"][i], "y": flat["y"][i], "p": flat["p"][i], "psi": flat["psi"][i], "region": region}
+    values.update({k: info[k][i] for k in ("u", "v") if k in keys})
+    return values
+
+
+def _line_graph(arrays):
+    """``x`` of a line as a function of ``y`` (lines run from the axis to the wall or back)."""
+    y, x = arrays["y"], arrays["x"]
+    order = np.argsort(y, kind="stable")
+    ys, xs = y[order], x[order]
+    if np.any(np.diff(ys) <= 0.0):
+        raise NumericalError("a discontinuity line is not a graph over y (it doubles back)",
+                             point=(x[0], y[0]))
+    return ys, xs
+
+
+def _above(line_graph, x, y, tol):
+    """True for points on the upstream (upper) side of a line, or beside its y-range."""
+    ys, xs = line_graph
+    x_line = np.interp(y, ys, xs)
+    return (y > ys[-1]) | (y < ys[0]) | (x >= x_line - tol)
+
+
+def _wall_teeth(problem: HopperProblem, wall: dict, field=None) -> list:
+    """Per wall region: the wall stress against the Jenike radial field's (discharge only).
+
+    For each stretch of wall in one region (a tooth of the saw-toothed wall pressure) the peak,
+    trough and mean (over the wall length) of ``sigma_n`` divided by the radial field's
+    ``rho g r sigma_n/(rho g r)`` at the same height.  Empty when no radial field exists (or for
+    the filling state, where there is none).  ``field``: the problem's radial field if the
+    solve already shot it (the radial top), so that it is not shot twice (0.1 s for a cone).
+    """
+    if not problem.passive or problem.material.unit_weight == 0.0:
+        return []
+    geo = problem.geometry
+    try:
+        if field is None:
+            field = exact.radial_field(geo.theta_w_rad, problem.material.phi_rad, geo.phi_w_rad, geometry=geo.kind)
+    except ParameterError:
+        return []
+    r = np.hypot(wall["x"], wall["y"])
+    reference = problem.material.unit_weight * r * field.wall_stress_ratio
+    teeth = []
+    for region in np.unique(wall["region"]):
+        sel = np.flatnonzero(wall["region"] == region)
+        if sel.size < 2:
+            continue
+        ratio = wall["sigma_n"][sel] / reference[sel]
+        s = wall["s"][sel]
+        teeth.append({
+            "region": int(region),
+            "x_top": float(wall["x"][sel[0]]),
+            "x_bottom": float(wall["x"][sel[-1]]),
+            "peak_ratio": float(np.max(ratio)),
+            "trough_ratio": float(np.min(ratio)),
+            "mean_ratio": float(np.trapezoid(wall["sigma_n"][sel], s) / np.trapezoid(reference[sel], s)),
+        })
+    return teeth
+
+
+def _line_velocity_summary(arrays, info, phi):
+    """Velocity discontinuity of a line: tangential jump, slip power and mobilised friction.
+
+    With ``n`` the line normal and ``t = (-sin eta, cos eta)``, the tangential jump is
+    ``(U- - U+) . t``; the power dissipated by the slip per unit length is
+    ``-sigma_nt (U_A - U_B) . t``, ``A`` the side ``n`` points away from (a frictional slip
+    works against the traction: positive); the mobilised friction is ``|sigma_nt| / sigma_n``.
+    """
+    eta = arrays["eta"]
+    tx, ty = -np.sin(eta), np.cos(eta)
+    du = np.asarray(info["u_minus"]) - np.asarray(info["u_plus"])
+    dv = np.asarray(info["v_minus"]) - np.asarray(info["v_plus"])
+    jump = du * tx + dv * ty
+    from ..physics import traction
+
+    s_nn, s_nt = traction(arrays["p_plus"], arrays["psi_plus"], eta, phi)
+    a_minus_b = -jump if info["normal_into_minus"] else jump  # (U_A - U_B) . t
+    power = -s_nt * a_minus_b
+    return {
+        "velocity_jump_max": float(np.max(np.abs(jump))),
+        "slip_power_min": float(np.min(power)),
+        "mobilised_friction_max": float(np.max(np.abs(s_nt) / -s_nn)),
+    }
+
+
+def _line_type_margins(arrays, phi, plus_orientation, minus_orientation):
+    zeta = arrays["eta"] + 0.5 * math.pi
+    up = np.array([type_margin(z, p, phi, plus_orientation[0] == plus_orientation[1])
+                   for z, p in zip(zeta, arrays["psi_plus"])])
+    down = np.array([-type_margin(z, p, phi, minus_orientation[0] == minus_orientation[1])
+                     for z, p in zip(zeta, arrays["psi_minus"])])
+    return np.minimum(up, down)
+
+
+def _wall_forces(wall: dict, conical: bool = False):
+    """Normal and shear force on the wall (trapezoidal rule).
+
+    Wedge: on one wall, N per metre out of plane, ``int sigma_n ds``.  Cone: over the whole
+    conical wall, N, ``int sigma_n 2 pi y ds`` (the full circumference).
+    """
+    s = wall["s"]
+    if conical:
+        circle = 2.0 * math.pi * wall["y"]
+        return float(np.trapezoid(wall["sigma_n"] * circle, s)), float(np.trapezoid(wall["tau"] * circle, s))
+    return float(np.trapezoid(wall["sigma_n"], s)), float(np.trapezoid(wall["tau"], s))
+
+
+def _cut_at_outlet(wall: dict, x_out: float) -> dict:
+    """Keep the wall points above the outlet and end the table exactly at the outlet height.
+
+    The last point is interpolated linearly between the last node above the outlet and the
+    first one below it (second order, like the net).
+    """
+    x = wall["x"]
+    above = x >= x_out
+    out = {k: v[above] for k, v in wall.items()}
+    below = np.flatnonzero(~above)
+    if below.size and out["x"].size and out["x"][-1] > x_out:
+        j = below[0]
+        i = j - 1
+        w = (x[i] - x_out) / (x[i] - x[j])
+        for k, v in wall.items():
+            if k == "region":
+                out[k] = np.append(out[k], v[i])
+            else:
+                out[k] = np.append(out[k], (1 - w) * v[i] + w * v[j])
+    return out
+
+
+def _mean_over_wall(wall: dict) -> float:
+    s, sigma = wall["s"], wall["sigma_n"]
+    if s.size < 2 or s[-1] == s[0]:
+        return float(np.mean(sigma))
+    return float(np.trapezoid(sigma, s) / (s[-1] - s[0]))

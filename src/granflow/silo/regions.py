@@ -1,0 +1,261 @@
+"""The flat-top hopper: the top region, then the loop over the vertices, each starting a line
+and the region below it, down to the outlet (or the top region alone, or one fan net)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import exact
+from ..corner_net import corner_region_net
+from ..errors import (CharacteristicCurveError, ConvergenceError, CrossingCharacteristicsError, NumericalError,
+                      ParameterError)
+from ..interpolate import TriangulatedField
+from ..net import CauchyData, DiscontinuityBoundary, LineBoundary, march
+from ..physics import axis_psi, corner_transition, normalise_state, vertex_jump, wall_psi, wall_tractions
+from ..problem import HopperProblem
+from .diagnosis import _march_line_region
+from .geometry import MAX_GENERATIONS, _Hopper, _law
+from .vertices import _refine_after, _rough_wall_region, _top_corner_fan, _vertex_seed, _weak_vertex_region
+
+#: At most this many regions (lines reflecting between wall and axis) before giving up.
+MAX_REGIONS = 400
+#: The corner region of a (nearly) fully rough wall under a free surface is traced in the exact
+#: corner field (:mod:`granflow.corner_net`) from a seed of this many times ``resolution`` intervals:
+#: its net is coarse in the layer at the wall, where the alpha lines crowd (without it the
+#: region's velocity, and the plus side it gives the next line, lag far behind the rest).
+TRACE_REFINE = 8
+#: ... and its distance from the vertex is divided by the refinement to this power, by at most
+#: :data:`MAX_SEED_CLOSER` (a seed at 1e-8 of the half-width keeps eight digits of its offsets
+#: from the vertex; at 4e-9, refinement 16, the net folded at its 26th generation).
+SEED_CLOSER = 2
+MAX_SEED_CLOSER = 100.0
+#: A discharge wall whose alpha lines meet it at less than this angle (a fully rough wall: 0; an
+#: ordinary one as ``phi_w -> phi``, about ``sqrt(phi - phi_w)``) has a free-surface corner region
+#: traced in its exact corner field: the marched wall node, where an alpha chord meets the wall at
+#: that angle, loses accuracy like its inverse (the march solves up to ``phi_w`` = 29.5 deg at phi =
+#: 30, theta_w = 23, 5.2 deg; at 29.9 deg, 2.3, its corner region folds).
+TRACE_GRAZING_DEG = 5.0
+#: A line reaching the axis within this many degrees of the axis ``psi`` starts no new line: the
+#: region below continues across the characteristic from the vertex (:func:`_weak_vertex_region`),
+#: unless that region's net folds.  Replacing the line changes the states by O(jump^3) and moves
+#: the jump by O(jump) in angle (1e-6 of the wall pressure at 0.1 deg, far below the
+#: discretisation error), but the net takes a compressive jump ``Delta`` in one cell of width
+#: ``h``, whose characteristics converge and cross after about ``h / Delta``: the bound keeps that
+#: beyond the region up to resolution 96 (0.155 deg at theta_w = 11.57, phi = 22.18, phi_w = 10.18,
+#: 1000 Pa solved at 12 and 24 and folded at 48 and 96; 0.058 deg solves at 96).
+WEAK_JUMP_DEG = 0.1
+
+
+def _solve_flat_top(problem: HopperProblem) -> dict:
+    """The flat-top hopper: Rankine region below the top, then regions joined by discontinuities.
+
+    Region 1 is marched from the Cauchy data of the top surface with the axis condition.  At
+    each vertex (the top corner, then every point where a line meets the axis or the wall) the
+    corner criterion decides between a fan and a discontinuity; a discontinuity leaves the
+    vertex at the angle joining the two local states, and the region below it is marched
+    outward from a seed segment next to the vertex, with the line as one boundary (its plus side
+    read from the region above) and the wall or axis as the other.  Where the line meets the
+    other boundary the next vertex is, until a line reaches the outlet section or the region
+    reaching the outlet has no further line.  A fully rough wall (``phi_w >= phi``) is an alpha
+    line: a loaded wall vertex then starts a Goursat region at the vertex node itself
+    (:func:`_rough_wall_region`) instead of a seed.  At the top corner the criterion may also find
+    a fan (:func:`_top_corner_fan`) or no characteristic of the top state entering the material,
+    where the wall lies in the top region's domain of determinacy (:func:`_top_state_to_wall`).
+    """
+    geo = problem.geometry
+    law = _law(problem)
+    q0 = problem.surcharge
+    if law.unit_weight == 0.0 and q0 == 0.0:
+        raise ParameterError("surcharge", "a weightless run (density 0 or g 0) needs a surcharge > 0: "
+                             "nothing loads the material")
+    hopper = _Hopper(problem, law)
+    state = problem.state
+    psi_top = float(exact.rankine_psi(state))
+    p_top = float(exact.rankine_p(geo.x_top, geo.x_top, q0, law.phi, law.unit_weight, state))
+    half = 0.5 * geo.top_width
+    n = problem.resolution
+    boundary_psi = {
+        "wall": float(wall_psi(geo.wall_outward_normal, law.phi, geo.phi_w_rad, state, psi_top)),
+        "axis": axis_psi(state, psi_top),
+    }
+    boundaries = {name: LineBoundary(*hopper.lines[name], boundary_psi[name], name=name) for name in ("axis", "wall")}
+    # phi_w >= phi: a fully rough wall, itself an alpha line (the traction ratio on it is tan(phi):
+    # the material shears along it)
+    rough = geo.phi_w_rad >= law.phi
+
+    y = np.linspace(0.0, half, n + 1)
+    x = np.full_like(y, geo.x_top)
+    data = CauchyData(law, x, y, np.full_like(y, p_top), np.full_like(y, psi_top), downstream=(-1.0, 0.0),
+                      where="top surface, region 1")
+    corner = (geo.x_top, half)
+    kind, family = corner_transition(psi_top, boundary_psi["wall"], hopper.downstream("wall"),
+                                     hopper.inside(corner, "wall"), law.phi, data.orientation)
+    if kind == "fan":
+        return _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n)
+    if kind == "determinate" and _friction_admits(law, hopper, p_top or 1.0, psi_top):
+        return _top_state_to_wall(law, hopper, data, boundaries, psi_top, n)
+    left, right = (None, boundaries["axis"]) if data.reversed else (boundaries["axis"], None)
+    net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
+                stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
+    regions = [{"net": net, "left": left.name if left else "none", "right": right.name if right else "none",
+                "orientation": data.orientation}]
+    lines = []
+    vertex, on = (geo.x_top, half), "wall"
+    plus_net, plus_orientation, plus_state = net, data.orientation, (p_top, psi_top)
+    wall_vertex_states = []
+    refine = 1  # the vertex seeds' refinement, doubled where a region's line needed it (_refine_after)
+    for k in range(2, MAX_REGIONS + 2):
+        name = f"region {k}"
+        inside = hopper.inside(vertex, on)
+        psi_b = boundary_psi[on]
+        kind, _ = corner_transition(plus_state[1], psi_b, hopper.downstream(on), inside, law.phi, plus_orientation)
+        # a weak jump or fan: the region continues across the characteristic from the vertex
+        # (a filling wedge only: the discharge velocity march knows no such boundary, and the
+        # cone's axis vertex is untried)
+        if (on == "axis" and normalise_state(state) == "active" and not law.axisymmetric
+                and abs(psi_b - plus_state[1]) < math.radians(WEAK_JUMP_DEG)):
+            weak = _weak_vertex_region(law, hopper, plus_net, regions[-1], vertex, plus_state, psi_b,
+                                       boundaries, n, name)
+            if weak is not None:
+                plus_net.release()
+                regions.append(weak[0])
+                lines.append({"line": weak[1], "start_on": on, "vertex": vertex,
+                              "weak_jump": psi_b - plus_state[1]})
+                break
+        if kind == "fan":
+            raise NumericalError(f"the boundary data at the vertex of {name} demand a centred fan, "
+                                 "which the hopper orchestration does not build", name, vertex)
+        if kind == "none":
+            raise NumericalError(f"the state at the vertex of {name} already satisfies the {on} condition; "
+                                 "no line starts there", name, vertex)
+        ratio, eta, d_line = vertex_jump(plus_state[1], psi_b, law.phi, inside, plus_orientation, name, vertex)
+        traced = False  # the corner region traced in its exact corner field (granflow.corner_net)
+        p_minus = ratio * plus_state[0]
+        if on == "wall" and rough and plus_state[0] > 0.0:
+            # a fully rough wall: the region is a Goursat problem marched from the vertex
+            net, line, orientation, left, right = _rough_wall_region(
+                law, hopper, vertex, TriangulatedField(plus_net, name=f"region {k - 1}"), plus_state,
+                plus_orientation, ratio, eta, d_line, psi_b, n, name, f"line {k - 1}")
+            wall_vertex_states.append({"x": vertex[0], "y": vertex[1], "region": k, "p": p_minus, "psi": psi_b})
+        else:
+            corner_field = None
+            if plus_state[0] == 0.0:
+                # A free surface: p vanishes at the corner and the wall region is self-similar.
+                corner_field = exact.free_surface_corner(geo.theta_w_rad, law.phi, psi_b, state,
+                                                         math.atan2(d_line[1], d_line[0]))
+                d_line = (math.cos(corner_field.theta_line), math.sin(corner_field.theta_line))
+                eta = corner_field.theta_line + 0.5 * math.pi
+            traced = (corner_field is not None and on == "wall" and not law.axisymmetric
+                      and normalise_state(state) == "passive"
+                      and _grazing_angle(law, hopper, psi_b) < math.radians(TRACE_GRAZING_DEG))
+            if on == "wall":  # the vertex state of a wall region is the wall's first point
+                singular = plus_state[0] == 0.0
+                wall_vertex_states.append({"x": vertex[0], "y": vertex[1], "region": k,
+                                           "p": 0.0 if singular else p_minus, "psi": psi_b})
+            plus = TriangulatedField(plus_net, name=f"region {k - 1}")
+            ends = [(end, *hopper.lines[end]) for end in ("axis", "wall", "outlet") if end != on]
+            boundary = boundaries[on]
+            if traced:
+                data, first = _vertex_seed(law, hopper, plus, vertex, on, p_minus, psi_b, d_line, eta,
+                                           plus_orientation, q0, n * TRACE_REFINE, name, corner_field, rough)
+                # A (nearly) fully rough wall under a free surface: the wall is (nearly) the envelope
+                # of the arriving alpha lines (a square-root layer), where marched wall nodes are
+                # ill-conditioned; the region is exactly the corner field in a wedge: traced in it.
+                net, line = corner_region_net(law, corner_field, vertex, data, plus, plus_orientation, ends,
+                                              hopper.x_out, name, f"line {k - 1}", max_generations=MAX_GENERATIONS)
+                left, right = line, boundary
+                orientation = data.orientation
+            else:
+                # a fully rough cone under a free surface folds in the corner field's envelope layer
+                limit = "cone_rough_free_surface" if law.axisymmetric and rough and corner_field is not None else None
+                while True:
+                    data, first = _vertex_seed(law, hopper, plus, vertex, on, p_minus, psi_b, d_line, eta,
+                                               plus_orientation, q0, n * refine, name, corner_field, rough,
+                                               closer=min(refine ** SEED_CLOSER, MAX_SEED_CLOSER))
+                    line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}",
+                                                 through=("outlet",))
+                    left, right = (line, boundary) if data.reversed else (boundary, line)
+                    # the region ends below the outlet once its line has reached a boundary or the outlet
+                    try:
+                        net = _march_line_region(law, data.orientation, data.row(True, True), left, right, hopper,
+                                                 name, line if on == "wall" else None, limit)
+                        break
+                    except (ConvergenceError, CrossingCharacteristicsError, CharacteristicCurveError) as exc:
+                        if not _refine_after(exc, name, n * refine, limit):
+                            raise
+                        refine *= 2
+                orientation = data.orientation
+        line.plus = None  # the line is done: drop its reader of the upstream region
+        plus_net.release()
+        regions.append({"net": net, "left": left.name, "right": right.name, "orientation": orientation})
+        if traced:
+            regions[-1]["traced_in_corner_field"] = True
+        lines.append({"line": line, "start_on": "corner" if k == 2 else on, "vertex": vertex})
+        if refine > 1 and not traced and not (on == "wall" and rough and plus_state[0] > 0.0):
+            lines[-1]["seed_refinement"] = refine
+        if line.end_on in ("axis", "wall"):
+            end = line.nodes[-1]
+            vertex, on = (end["x"], end["y"]), line.end_on
+            plus_net, plus_orientation = net, orientation
+            plus_state = (end["p_minus"], end["psi_minus"])
+            continue
+        break
+    else:
+        raise NumericalError(f"more than {MAX_REGIONS} regions before the outlet", f"region {MAX_REGIONS + 1}")
+    return {"law": law, "regions": regions, "lines": lines, "wall_psi": boundary_psi["wall"],
+            "wall_vertex_states": wall_vertex_states}
+
+
+def _friction_admits(law, hopper, p, psi):
+    """True if the state ``(p, psi)`` meets the wall's Coulomb friction as an inequality.
+
+    The wall's friction on the material must act up the wall and be at most
+    ``sigma_n tan(phi_w)`` (``phi_w`` replaced by ``phi`` on a fully rough wall), to round-off.
+    """
+    geo = hopper.geo
+    sigma_n, tau = wall_tractions(p, psi, geo.wall_outward_normal, law.phi)
+    mu = math.tan(min(geo.phi_w_rad, law.phi))
+    return bool(sigma_n > 0.0 and -1e-12 * sigma_n <= tau <= (mu + 1e-12) * sigma_n)
+
+
+def _top_state_to_wall(law, hopper, data, boundaries, psi_top, n):
+    """The top region when the wall lies in its domain of determinacy: one region, no line.
+
+    When no characteristic of the top state enters the material at the top corner
+    (``corner_transition`` gives ``"determinate"``: in the filling state for
+    ``theta_w > pi/4 - phi/2``, where the top state's alpha line from the corner,
+    ``pi/4 - phi/2`` from the vertical, runs outside the wall), both families arrive at the wall
+    from the top surface: the top data and the axis determine the whole wedge, and the wall's
+    condition cannot be imposed.  The field is then the top region's own (the Rankine state),
+    which is statically admissible where it meets the wall's friction as an inequality
+    (:func:`_friction_admits`): always on a fully rough wall; on a wall with ``phi_w < phi``
+    when ``phi_w`` is at least the friction angle the top state mobilises on the wall (below it
+    the line from the corner exists, turning onto the wall as ``phi_w`` rises to that angle).
+    The region is marched from the top data with the axis and no corner-side boundary (it
+    ends on the corner's characteristic, outside the wall, and is cut at the wall on output);
+    the wall's values are read off the net at points spaced as the top data.
+    """
+    left, right = (None, boundaries["axis"]) if data.reversed else (boundaries["axis"], None)
+    net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
+                stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
+    geo = hopper.geo
+    corner = (geo.x_top, 0.5 * geo.top_width)
+    length = (geo.x_top - hopper.x_out) / math.cos(geo.theta_w_rad)
+    s = np.linspace(0.0, length, max(2, math.ceil(length * n / corner[1])) + 1)
+    wx, wy = corner[0] + s * hopper.wall_down[0], corner[1] + s * hopper.wall_down[1]
+    wp, wpsi = TriangulatedField(net, name="region 1").many(wx, wy)
+    names = ("wall", "axis") if data.reversed else ("axis", "wall")
+    return {"law": law,
+            "regions": [{"net": net, "left": names[0] if left else "none", "right": names[1] if right else "none",
+                         "orientation": data.orientation, "top_state_to_wall": True}],
+            "lines": [], "wall_psi": psi_top, "wall_vertex_states": [],
+            "wall_points": {"x": wx, "y": wy, "p": wp, "psi": wpsi, "region": np.ones(wx.size, dtype=np.int64)}}
+
+
+def _grazing_angle(law, hopper, psi_w):
+    """The angle (radians) between the wall and the alpha lines of the wall state ``psi_w``."""
+    chi = (math.cos(psi_w - law.eps), math.sin(psi_w - law.eps))
+    down = hopper.wall_down
+    return math.asin(min(1.0, abs(chi[0] * down[1] - chi[1] * down[0])))
