@@ -19,6 +19,7 @@ BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
 
 
 def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
+    """The result of a solve: the kept nodes of every region, the wall table, the lines and the summary."""
     geo = problem.geometry
     law = solution["law"]
     x_out = geo.x_outlet
@@ -26,9 +27,32 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
     line_arrays = [info["line"].arrays() for info in solution.get("lines", [])]
     with_velocity = "u" in solution["regions"][0]
     node_keys = ("x", "y", "p", "psi", "region") + (("u", "v") if with_velocity else ())
-    graphs = [_line_graph(a) for a in line_arrays]
-    # Keep what lies inside the hopper and above each region's downstream line; the node
-    # arrays are filled in place (one copy of each field, whatever the number of regions).
+    keeps = _keeps(solution, geo, [_line_graph(a) for a in line_arrays], tol)
+    nodes, wall_parts, below_outlet = _fill_nodes(solution, keeps, node_keys, with_velocity, x_out)
+    extra = _wall_vertex_rows(solution, line_arrays, node_keys, with_velocity)
+    if "wall_points" in solution:  # wall values read off a net that covers the wall
+        wall_parts.append(solution["wall_points"])
+    if extra["x"]:
+        wall_parts.append({k: np.asarray(v, dtype=float if k != "region" else np.int64) for k, v in extra.items()})
+    wall = _wall_table(geo, law, wall_parts, below_outlet, node_keys, with_velocity)
+    field = _field(nodes, x_out, with_velocity)
+    discontinuities = _discontinuities(solution, line_arrays, field, law, with_velocity)
+    summary = _summary(problem, solution, nodes, wall, discontinuities)
+    for name, values in field.items():
+        if values.dtype.kind == "f" and not np.all(np.isfinite(values)):
+            raise NumericalError(f"non-finite values in the field array {name!r}")
+    summary["wall_teeth"] = _wall_teeth(problem, wall, solution.get("radial"))
+    result = HopperResult(0, summary["message"], problem.inputs(), summary, field, wall)
+    result.solution = solution
+    _add_section_integrals(result, summary, x_out, with_velocity)
+    for info in solution["regions"]:  # the result does not carry the triangulations along
+        info["net"].stats.pop("triangulation", None)
+    return result
+
+
+def _keeps(solution, geo, graphs, tol):
+    """Per region, the mask of its net's nodes that lie inside the hopper and above the region's
+    downstream line."""
     keeps = []
     for region, info in enumerate(solution["regions"], start=1):
         net = info["net"]
@@ -36,6 +60,13 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         if region <= len(graphs):
             keep &= _above(graphs[region - 1], net.x, net.y, tol)
         keeps.append(keep)
+    return keeps
+
+
+def _fill_nodes(solution, keeps, node_keys, with_velocity, x_out):
+    """The node arrays of the kept nodes, filled in place (one copy of each field, whatever the
+    number of regions), each region's wall nodes among them, and each region's first wall node
+    below the outlet, kept or not (:func:`_first_wall_node_below`)."""
     total = int(sum(int(np.count_nonzero(k)) for k in keeps))
     dtypes = {"x": float, "y": float, "p": float, "psi": float, "region": np.int16, "a": np.int32,
               "b": np.int32, "m": np.int32, "boundary": np.int8}
@@ -47,13 +78,7 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
     start = 0
     for region, (info, keep) in enumerate(zip(solution["regions"], keeps), start=1):
         flat = info["net"].flat()
-        codes = np.zeros(3, dtype=np.int8)
-        codes[1] = BOUNDARY_CODES.get(info["left"], BOUNDARY_CODES["line"] if info["left"].startswith("line") else 0)
-        codes[2] = BOUNDARY_CODES.get(info["right"], BOUNDARY_CODES["line"] if info["right"].startswith("line") else 0)
-        boundary = codes[flat["kind"]]
-        if info.get("top_corner_on_wall"):
-            # The last data point of the first row is the top corner, on the wall.
-            boundary[int(np.argmax(flat["y"][:info["net"].row_start[1]]))] = BOUNDARY_CODES["wall"]
+        boundary = _boundary_codes(info, flat)
         part = slice(start, start + int(np.count_nonzero(keep)))
         start = part.stop
         for k in ("x", "y", "p", "psi", "a", "b", "m"):
@@ -66,9 +91,25 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         on_wall = nodes["boundary"][part] == BOUNDARY_CODES["wall"]
         wall_parts.append({k: nodes[k][part][on_wall] for k in node_keys})
         below_outlet.append(_first_wall_node_below(info, flat, boundary, x_out, region, node_keys))
+    return nodes, wall_parts, below_outlet
+
+
+def _boundary_codes(info, flat):
+    """The :data:`BOUNDARY_CODES` of a region's nodes (0 inside), from its two boundaries' names."""
+    codes = np.zeros(3, dtype=np.int8)
+    codes[1] = BOUNDARY_CODES.get(info["left"], BOUNDARY_CODES["line"] if info["left"].startswith("line") else 0)
+    codes[2] = BOUNDARY_CODES.get(info["right"], BOUNDARY_CODES["line"] if info["right"].startswith("line") else 0)
+    boundary = codes[flat["kind"]]
+    if info.get("top_corner_on_wall"):
+        # The last data point of the first row is the top corner, on the wall.
+        boundary[int(np.argmax(flat["y"][:info["net"].row_start[1]]))] = BOUNDARY_CODES["wall"]
+    return boundary
+
+
+def _wall_vertex_rows(solution, line_arrays, node_keys, with_velocity):
+    """Where a line meets the wall, one row per side: the plus side (region above) and the
+    vertex state of the region below.  The top corner carries the first region's vertex state."""
     psi_w = solution["wall_psi"]
-    # Where a line meets the wall, one row per side: the plus side (region above) and the
-    # vertex state of the region below.  The top corner carries the first region's vertex state.
     extra = {k: [] for k in node_keys}
     for state in solution.get("wall_vertex_states", []):
         for k in ("x", "y", "p", "region"):
@@ -88,10 +129,13 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             if with_velocity:
                 extra["u"].append(info["u_plus"][-1])
                 extra["v"].append(info["v_plus"][-1])
-    if "wall_points" in solution:  # wall values read off a net that covers the wall
-        wall_parts.append(solution["wall_points"])
-    if extra["x"]:
-        wall_parts.append({k: np.asarray(v, dtype=float if k != "region" else np.int64) for k, v in extra.items()})
+    return extra
+
+
+def _wall_table(geo, law, wall_parts, below_outlet, node_keys, with_velocity):
+    """The wall table (``x, y, s, sigma_n, tau``, ``u_t``, ``region``) from the top corner down,
+    ended at the outlet (:func:`_cut_at_outlet`)."""
+    x_out = geo.x_outlet
     wall_nodes = {k: np.concatenate([w[k] for w in wall_parts]) for k in node_keys}
     # from the top corner down; at a shared point the upper region first
     order = np.lexsort((wall_nodes["region"], -wall_nodes["x"]))
@@ -111,7 +155,11 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         theta_w = geo.theta_w_rad
         wall_table["u_t"] = -(wall_nodes["u"] * math.cos(theta_w) + wall_nodes["v"] * math.sin(theta_w))
     wall_table["region"] = wall_nodes["region"]
-    wall = _cut_at_outlet(wall_table, x_out)
+    return _cut_at_outlet(wall_table, x_out)
+
+
+def _field(nodes, x_out, with_velocity):
+    """The node arrays of ``field.npz`` (``psi`` reduced to ``[0, pi)`` in place)."""
     field = {
         "x": nodes["x"],
         "y": nodes["y"],
@@ -128,6 +176,11 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         field["u"], field["v"] = nodes["u"], nodes["v"]
         field["work_rate"] = nodes["work_rate"]
         field["strain_rate"] = nodes["strain_rate"]
+    return field
+
+
+def _discontinuities(solution, line_arrays, field, law, with_velocity):
+    """The summary's entry of every line, with its arrays added to ``field`` (``disc{k}_...``)."""
     discontinuities = []
     for k, (info, arrays) in enumerate(zip(solution.get("lines", []), line_arrays), start=1):
         line = info["line"]
@@ -160,6 +213,12 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             discontinuities[-1]["weak_jump_deg"] = math.degrees(info["weak_jump"])
     for item, info in zip(discontinuities, solution.get("lines", [])):
         item["start"] = [float(info["vertex"][0]), float(info["vertex"][1])]
+    return discontinuities
+
+
+def _summary(problem, solution, nodes, wall, discontinuities):
+    """``summary.json`` but the wall teeth and the section integrals (added by :func:`_assemble`)."""
+    geo = problem.geometry
     forces = _wall_forces(wall, geo.conical)
     summary = {
         "granflow_version": __version__,
@@ -170,7 +229,7 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         "regions": len(solution["regions"]),
         "generations": [info["net"].generations for info in solution["regions"]],
         "x_top": geo.x_top,
-        "x_outlet": x_out,
+        "x_outlet": geo.x_outlet,
         "wall_psi_deg": math.degrees(solution["wall_psi"]),
         "discontinuities": discontinuities,
         "wall_sigma_n_max": float(np.max(wall["sigma_n"])),
@@ -189,12 +248,11 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
             "wall_stress_ratio": field_ref.wall_stress_ratio,
             "arc_radius": solution["radius"],
         }
-    for name, values in field.items():
-        if values.dtype.kind == "f" and not np.all(np.isfinite(values)):
-            raise NumericalError(f"non-finite values in the field array {name!r}")
-    summary["wall_teeth"] = _wall_teeth(problem, wall, solution.get("radial"))
-    result = HopperResult(0, summary["message"], problem.inputs(), summary, field, wall)
-    result.solution = solution
+    return summary
+
+
+def _add_section_integrals(result, summary, x_out, with_velocity):
+    """The outlet's force, and in discharge its flux and the fraction of negative work rate."""
     from ..checks import section_force
 
     summary["outlet_force"] = section_force(result, x_out)
@@ -207,9 +265,6 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
         summary["negative_work_fraction"] = negative_work_fraction(result)
     else:
         summary["velocity"] = "not computed: in the filling state the material is at rest"
-    for info in solution["regions"]:  # the result does not carry the triangulations along
-        info["net"].stats.pop("triangulation", None)
-    return result
 
 
 def _first_wall_node_below(info, flat, boundary, x_out, region, keys):

@@ -70,20 +70,10 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
     if law.unit_weight == 0.0 and q0 == 0.0:
         raise ParameterError("surcharge", "a weightless run (density 0 or g 0) needs a surcharge > 0: "
                              "nothing loads the material")
-    hopper = _Hopper(problem, law)
-    state = problem.state
-    psi_top = float(exact.rankine_psi(state))
-    p_top = float(exact.rankine_p(geo.x_top, geo.x_top, q0, law.phi, law.unit_weight, state))
+    top = _FlatTop(problem, law)
+    hopper, boundaries, boundary_psi, n = top.hopper, top.boundaries, top.boundary_psi, top.n
+    p_top, psi_top = top.p_top, top.psi_top
     half = 0.5 * geo.top_width
-    n = problem.resolution
-    boundary_psi = {
-        "wall": float(wall_psi(geo.wall_outward_normal, law.phi, geo.phi_w_rad, state, psi_top)),
-        "axis": axis_psi(state, psi_top),
-    }
-    boundaries = {name: LineBoundary(*hopper.lines[name], boundary_psi[name], name=name) for name in ("axis", "wall")}
-    # phi_w >= phi: a fully rough wall, itself an alpha line (the traction ratio on it is tan(phi):
-    # the material shears along it)
-    rough = geo.phi_w_rad >= law.phi
 
     y = np.linspace(0.0, half, n + 1)
     x = np.full_like(y, geo.x_top)
@@ -101,9 +91,45 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
                 stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
     regions = [{"net": net, "left": left.name if left else "none", "right": right.name if right else "none",
                 "orientation": data.orientation}]
+    lines, wall_vertex_states = _vertex_loop(top, regions, corner, (p_top, psi_top))
+    return {"law": law, "regions": regions, "lines": lines, "wall_psi": boundary_psi["wall"],
+            "wall_vertex_states": wall_vertex_states}
+
+
+class _FlatTop:
+    """What every vertex of a flat-top hopper needs: the law, the top (Rankine) state, the wall
+    and axis as boundaries with their ``psi``, the resolution and the surcharge."""
+
+    def __init__(self, problem: HopperProblem, law):
+        geo = self.geo = problem.geometry
+        self.law = law
+        hopper = self.hopper = _Hopper(problem, law)
+        state = self.state = problem.state
+        self.q0 = problem.surcharge
+        self.n = problem.resolution
+        self.psi_top = psi_top = float(exact.rankine_psi(state))
+        self.p_top = float(exact.rankine_p(geo.x_top, geo.x_top, self.q0, law.phi, law.unit_weight, state))
+        self.boundary_psi = boundary_psi = {
+            "wall": float(wall_psi(geo.wall_outward_normal, law.phi, geo.phi_w_rad, state, psi_top)),
+            "axis": axis_psi(state, psi_top),
+        }
+        self.boundaries = {name: LineBoundary(*hopper.lines[name], boundary_psi[name], name=name)
+                           for name in ("axis", "wall")}
+        # phi_w >= phi: a fully rough wall, itself an alpha line (the traction ratio on it is tan(phi):
+        # the material shears along it)
+        self.rough = geo.phi_w_rad >= law.phi
+
+
+def _vertex_loop(top, regions, vertex, plus_state):
+    """The regions below the vertices, from the top corner ``vertex`` (plus state ``plus_state``,
+    the last region of ``regions`` above it) down: appended to ``regions``.
+
+    Returns ``(lines, wall_vertex_states)``.
+    """
+    law, hopper, boundary_psi = top.law, top.hopper, top.boundary_psi
     lines = []
-    vertex, on = (geo.x_top, half), "wall"
-    plus_net, plus_orientation, plus_state = net, data.orientation, (p_top, psi_top)
+    on = "wall"
+    plus_net, plus_orientation = regions[-1]["net"], regions[-1]["orientation"]
     wall_vertex_states = []
     refine = 1  # the vertex seeds' refinement, doubled where a region's line needed it (_refine_after)
     for k in range(2, MAX_REGIONS + 2):
@@ -114,10 +140,10 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         # a weak jump or fan: the region continues across the characteristic from the vertex
         # (a filling wedge only: the discharge velocity march knows no such boundary, and the
         # cone's axis vertex is untried)
-        if (on == "axis" and normalise_state(state) == "active" and not law.axisymmetric
+        if (on == "axis" and normalise_state(top.state) == "active" and not law.axisymmetric
                 and abs(psi_b - plus_state[1]) < math.radians(WEAK_JUMP_DEG)):
             weak = _weak_vertex_region(law, hopper, plus_net, regions[-1], vertex, plus_state, psi_b,
-                                       boundaries, n, name)
+                                       top.boundaries, top.n, name)
             if weak is not None:
                 plus_net.release()
                 regions.append(weak[0])
@@ -130,70 +156,16 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         if kind == "none":
             raise NumericalError(f"the state at the vertex of {name} already satisfies the {on} condition; "
                                  "no line starts there", name, vertex)
-        ratio, eta, d_line = vertex_jump(plus_state[1], psi_b, law.phi, inside, plus_orientation, name, vertex)
-        traced = False  # the corner region traced in its exact corner field (granflow.corner_net)
-        p_minus = ratio * plus_state[0]
-        if on == "wall" and rough and plus_state[0] > 0.0:
-            # a fully rough wall: the region is a Goursat problem marched from the vertex
-            net, line, orientation, left, right = _rough_wall_region(
-                law, hopper, vertex, TriangulatedField(plus_net, name=f"region {k - 1}"), plus_state,
-                plus_orientation, ratio, eta, d_line, psi_b, n, name, f"line {k - 1}")
-            wall_vertex_states.append({"x": vertex[0], "y": vertex[1], "region": k, "p": p_minus, "psi": psi_b})
-        else:
-            corner_field = None
-            if plus_state[0] == 0.0:
-                # A free surface: p vanishes at the corner and the wall region is self-similar.
-                corner_field = exact.free_surface_corner(geo.theta_w_rad, law.phi, psi_b, state,
-                                                         math.atan2(d_line[1], d_line[0]))
-                d_line = (math.cos(corner_field.theta_line), math.sin(corner_field.theta_line))
-                eta = corner_field.theta_line + 0.5 * math.pi
-            traced = (corner_field is not None and on == "wall" and not law.axisymmetric
-                      and normalise_state(state) == "passive"
-                      and _grazing_angle(law, hopper, psi_b) < math.radians(TRACE_GRAZING_DEG))
-            if on == "wall":  # the vertex state of a wall region is the wall's first point
-                singular = plus_state[0] == 0.0
-                wall_vertex_states.append({"x": vertex[0], "y": vertex[1], "region": k,
-                                           "p": 0.0 if singular else p_minus, "psi": psi_b})
-            plus = TriangulatedField(plus_net, name=f"region {k - 1}")
-            ends = [(end, *hopper.lines[end]) for end in ("axis", "wall", "outlet") if end != on]
-            boundary = boundaries[on]
-            if traced:
-                data, first = _vertex_seed(law, hopper, plus, vertex, on, p_minus, psi_b, d_line, eta,
-                                           plus_orientation, q0, n * TRACE_REFINE, name, corner_field, rough)
-                # A (nearly) fully rough wall under a free surface: the wall is (nearly) the envelope
-                # of the arriving alpha lines (a square-root layer), where marched wall nodes are
-                # ill-conditioned; the region is exactly the corner field in a wedge: traced in it.
-                net, line = corner_region_net(law, corner_field, vertex, data, plus, plus_orientation, ends,
-                                              hopper.x_out, name, f"line {k - 1}", max_generations=MAX_GENERATIONS)
-                left, right = line, boundary
-                orientation = data.orientation
-            else:
-                # a fully rough cone under a free surface folds in the corner field's envelope layer
-                limit = "cone_rough_free_surface" if law.axisymmetric and rough and corner_field is not None else None
-                while True:
-                    data, first = _vertex_seed(law, hopper, plus, vertex, on, p_minus, psi_b, d_line, eta,
-                                               plus_orientation, q0, n * refine, name, corner_field, rough,
-                                               closer=min(refine ** SEED_CLOSER, MAX_SEED_CLOSER))
-                    line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}",
-                                                 through=("outlet",))
-                    left, right = (line, boundary) if data.reversed else (boundary, line)
-                    # the region ends below the outlet once its line has reached a boundary or the outlet
-                    try:
-                        net = _march_line_region(law, data.orientation, data.row(True, True), left, right, hopper,
-                                                 name, line if on == "wall" else None, limit)
-                        break
-                    except (ConvergenceError, CrossingCharacteristicsError, CharacteristicCurveError) as exc:
-                        if not _refine_after(exc, name, n * refine, limit):
-                            raise
-                        refine *= 2
-                orientation = data.orientation
+        jump = vertex_jump(plus_state[1], psi_b, law.phi, inside, plus_orientation, name, vertex)
+        net, line, orientation, left, right, traced, refine = _vertex_region(
+            top, k, vertex, on, plus_net, plus_orientation, plus_state, jump, refine, wall_vertex_states)
         line.plus = None  # the line is done: drop its reader of the upstream region
         plus_net.release()
         regions.append({"net": net, "left": left.name, "right": right.name, "orientation": orientation})
         if traced:
             regions[-1]["traced_in_corner_field"] = True
         lines.append({"line": line, "start_on": "corner" if k == 2 else on, "vertex": vertex})
-        if refine > 1 and not traced and not (on == "wall" and rough and plus_state[0] > 0.0):
+        if refine > 1 and not traced and not (on == "wall" and top.rough and plus_state[0] > 0.0):
             lines[-1]["seed_refinement"] = refine
         if line.end_on in ("axis", "wall"):
             end = line.nodes[-1]
@@ -204,8 +176,89 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
         break
     else:
         raise NumericalError(f"more than {MAX_REGIONS} regions before the outlet", f"region {MAX_REGIONS + 1}")
-    return {"law": law, "regions": regions, "lines": lines, "wall_psi": boundary_psi["wall"],
-            "wall_vertex_states": wall_vertex_states}
+    return lines, wall_vertex_states
+
+
+def _vertex_region(top, k, vertex, on, plus_net, plus_orientation, plus_state, jump, refine, wall_vertex_states):
+    """Region ``k`` below a vertex on ``on`` whose line leaves with the vertex jump ``jump``
+    (``ratio, eta, d_line``): Goursat at a loaded fully rough wall vertex, traced in the corner
+    field, or marched from a seed (:func:`_marched_vertex_region`).  The vertex state of a wall
+    region is appended to ``wall_vertex_states``.
+
+    Returns ``(net, line, orientation, left, right, traced, refine)``.
+    """
+    law, hopper, state, n = top.law, top.hopper, top.state, top.n
+    name = f"region {k}"
+    psi_b = top.boundary_psi[on]
+    ratio, eta, d_line = jump
+    traced = False  # the corner region traced in its exact corner field (granflow.corner_net)
+    p_minus = ratio * plus_state[0]
+    if on == "wall" and top.rough and plus_state[0] > 0.0:
+        # a fully rough wall: the region is a Goursat problem marched from the vertex
+        net, line, orientation, left, right = _rough_wall_region(
+            law, hopper, vertex, TriangulatedField(plus_net, name=f"region {k - 1}"), plus_state,
+            plus_orientation, ratio, eta, d_line, psi_b, n, name, f"line {k - 1}")
+        wall_vertex_states.append({"x": vertex[0], "y": vertex[1], "region": k, "p": p_minus, "psi": psi_b})
+        return net, line, orientation, left, right, traced, refine
+    corner_field = None
+    if plus_state[0] == 0.0:
+        # A free surface: p vanishes at the corner and the wall region is self-similar.
+        corner_field = exact.free_surface_corner(top.geo.theta_w_rad, law.phi, psi_b, state,
+                                                 math.atan2(d_line[1], d_line[0]))
+        d_line = (math.cos(corner_field.theta_line), math.sin(corner_field.theta_line))
+        eta = corner_field.theta_line + 0.5 * math.pi
+    traced = (corner_field is not None and on == "wall" and not law.axisymmetric
+              and normalise_state(state) == "passive"
+              and _grazing_angle(law, hopper, psi_b) < math.radians(TRACE_GRAZING_DEG))
+    if on == "wall":  # the vertex state of a wall region is the wall's first point
+        singular = plus_state[0] == 0.0
+        wall_vertex_states.append({"x": vertex[0], "y": vertex[1], "region": k,
+                                   "p": 0.0 if singular else p_minus, "psi": psi_b})
+    plus = TriangulatedField(plus_net, name=f"region {k - 1}")
+    ends = [(end, *hopper.lines[end]) for end in ("axis", "wall", "outlet") if end != on]
+    boundary = top.boundaries[on]
+    seed = (vertex, on, p_minus, psi_b, d_line, eta, plus_orientation)
+    if traced:
+        data, first = _vertex_seed(law, hopper, plus, *seed, top.q0, n * TRACE_REFINE, name, corner_field, top.rough)
+        # A (nearly) fully rough wall under a free surface: the wall is (nearly) the envelope
+        # of the arriving alpha lines (a square-root layer), where marched wall nodes are
+        # ill-conditioned; the region is exactly the corner field in a wedge: traced in it.
+        net, line = corner_region_net(law, corner_field, vertex, data, plus, plus_orientation, ends,
+                                      hopper.x_out, name, f"line {k - 1}", max_generations=MAX_GENERATIONS)
+        return net, line, data.orientation, line, boundary, traced, refine
+    net, line, orientation, left, right, refine = _marched_vertex_region(top, k, plus, seed, corner_field, ends,
+                                                                         boundary, refine)
+    return net, line, orientation, left, right, traced, refine
+
+
+def _marched_vertex_region(top, k, plus, seed, corner_field, ends, boundary, refine):
+    """Region ``k`` marched from a seed next to its vertex (``seed``: the arguments of
+    :func:`_vertex_seed` from the vertex to the plus orientation), on a seed twice as fine after
+    each failure that :func:`_refine_after` admits.
+
+    Returns ``(net, line, orientation, left, right, refine)``.
+    """
+    law, hopper, n = top.law, top.hopper, top.n
+    name = f"region {k}"
+    on, plus_orientation = seed[1], seed[-1]
+    # a fully rough cone under a free surface folds in the corner field's envelope layer
+    limit = "cone_rough_free_surface" if law.axisymmetric and top.rough and corner_field is not None else None
+    while True:
+        data, first = _vertex_seed(law, hopper, plus, *seed, top.q0, n * refine, name, corner_field, top.rough,
+                                   closer=min(refine ** SEED_CLOSER, MAX_SEED_CLOSER))
+        line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=f"line {k - 1}",
+                                     through=("outlet",))
+        left, right = (line, boundary) if data.reversed else (boundary, line)
+        # the region ends below the outlet once its line has reached a boundary or the outlet
+        try:
+            net = _march_line_region(law, data.orientation, data.row(True, True), left, right, hopper,
+                                     name, line if on == "wall" else None, limit)
+            break
+        except (ConvergenceError, CrossingCharacteristicsError, CharacteristicCurveError) as exc:
+            if not _refine_after(exc, name, n * refine, limit):
+                raise
+            refine *= 2
+    return net, line, data.orientation, left, right, refine
 
 
 def _friction_admits(law, hopper, p, psi):
