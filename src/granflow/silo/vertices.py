@@ -368,6 +368,15 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     net.kind[(flat["kind"] == (1 if side == "right" else 2)) & (flat["m"] >= 1) & (flat["m"] <= len(ex))] = 0
     region = {"net": net, "left": other if side == "right" else "axis", "right": "axis" if side == "right" else other,
               "orientation": plus_net.orientation}
+    line = _weak_line(law, vertex, plus_state, psi_b, p_vertex, (ex, ey, ep, epsi), side, plus_net.orientation, name)
+    line.end_on = other if on_other else None
+    return region, line
+
+
+def _weak_line(law, vertex, plus_state, psi_b, p_vertex, edge, side, orientation, name):
+    """The characteristic ``edge`` (its points ``(x, y, p, psi)`` after the vertex) as the weak line
+    of :func:`_weak_vertex_region` (its ``end_on`` is set by the caller)."""
+    ex, ey, ep, epsi = edge
     # the characteristic as the weak line: its vertex node carries the jump (the characteristic
     # relation's, equal to the jump conditions' to second order), its other nodes none
     family = "beta" if side == "right" else "alpha"
@@ -377,7 +386,7 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
                                      reduce_eta(math.atan2(chord[1], chord[0]) + 0.5 * math.pi))
     first = {"x": vertex[0], "y": vertex[1], "p_plus": plus_state[0], "psi_plus": plus_state[1],
              "p_minus": p_vertex, "psi_minus": psi_b, "eta": eta, "chord": chord, "type_margin": math.nan}
-    line = DiscontinuityBoundary(None, first, [], plus_net.orientation, name=f"line {int(name.split()[-1]) - 1}")
+    line = DiscontinuityBoundary(None, first, [], orientation, name=f"line {int(name.split()[-1]) - 1}")
     chi = law.eps if family == "beta" else -law.eps
     for k in range(len(ex)):
         d = (ex[k] - (ex[k - 1] if k else vertex[0]), ey[k] - (ey[k - 1] if k else vertex[1]))
@@ -385,8 +394,8 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
         line.nodes.append({"x": ex[k], "y": ey[k], "p_plus": ep[k], "psi_plus": epsi[k], "p_minus": ep[k],
                            "psi_minus": epsi[k], "eta": epsi[k] + chi + 0.5 * math.pi, "chord": d,
                            "type_margin": 0.0})
-    line.family, line.end_on, line.min_margin = family, (other if on_other else None), 0.0
-    return region, line
+    line.family, line.min_margin = family, 0.0
+    return line
 
 
 def _resample_edge(vertex, plus_state, edge, step):
