@@ -242,13 +242,13 @@ def test_compile_time_is_measured_apart_from_the_solve():
     import numba
 
     import granflow
-    from granflow import hopper
+    from granflow.silo import solve
 
     @numba.njit
     def _fresh(x):
         return 2.0 * x
 
-    with hopper._kernel_compile_timer() as timer:
+    with solve._kernel_compile_timer() as timer:
         assert _fresh(1.5) == 3.0
     assert timer.done and timer.duration > 0.0
     granflow.solve_hopper(resolution=12)  # the kernels are compiled (or loaded) by now

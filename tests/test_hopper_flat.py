@@ -201,7 +201,7 @@ def test_region_that_cannot_be_built_fails_with_a_located_numerical_error():
     # a fully rough wall under a small surcharge: the net of region 2 folds at resolution 48 (a
     # known solver failure; the earlier examples, theta_w = 5, phi_w = 25 at resolution 8 and
     # theta_w = 11.92, phi = 40.39, phi_w = 9.78, 1000 Pa at 12, solve since the vertex seeds are
-    # graded and refined: hopper._seed_fractions, hopper._refine_after)
+    # graded and refined: granflow.silo.vertices._seed_fractions and _refine_after)
     with pytest.raises(NumericalError) as info:
         granflow.solve_hopper(theta_w=15.36, phi=35.08, phi_w=36.98, surcharge=1000.0, resolution=48)
     assert "region" in str(info.value) and info.value.point is not None

@@ -20,7 +20,8 @@ import numpy as np
 import pytest
 
 import granflow
-from granflow import checks, exact, hopper
+from granflow import checks, exact
+from granflow.silo import vertices
 from granflow.errors import NumericalError
 
 SMOOTH = [dict(theta_w=14.0, phi=30.0, phi_w=0.0), dict(theta_w=15.0, phi=30.0, phi_w=0.0),
@@ -120,7 +121,7 @@ def test_seed_steps_stay_within_the_cycle_ratio():
     b0 = (1e-6 * down[0], 1e-6 * down[1])
     lam = 2e-6
     d0 = (lam * d_line[0], lam * d_line[1])
-    t = hopper._seed_fractions(vertex, b0, d0, down, d_line, (da, db), n)
+    t = vertices._seed_fractions(vertex, b0, d0, down, d_line, (da, db), n)
     assert t[0] == 0.0 and t[-1] == 1.0 and np.all(np.diff(t) > 0)
     points = np.array(b0)[None, :] + t[:, None] * (np.array(d0) - np.array(b0))[None, :]
     traces = []

@@ -17,7 +17,7 @@ first used.
 
 The default flat-top case (free surface) was re-recorded once, deliberately, when the corner
 region of a free-surface top corner moved from the straight seed to the curved seed along the
-corner field's principal direction (``hopper._principal_seed``): the seed's points moved, so
+corner field's principal direction (``granflow.silo.vertices._principal_seed``): the seed's points moved, so
 the default's numbers moved by the net's discretisation error (wall_sigma_n_max 25124.12 ->
 25137.24, line ends by up to 1e-3 relative at resolution 12; the two seeds agree to 1e-4 at
 resolution 48).  These numbers are sensitive to the corner root's last bits: a root 1e-15
@@ -32,7 +32,7 @@ the outlet instead of the first (a wall or axis has a node every other generatio
 below left a strip beside it above the outlet uncovered: the radial top's 2963 nodes are 2975,
 its wall values the same to 1e-12, the outlet force, read on the longer net, 385.38125 -> 385.38005), and a vertex
 seed's points are spaced uniformly in the log of their characteristics' traces on the boundary
-and the line (``hopper._seed_fractions``; the top corner's seed keeps uniform points) instead
+and the line (``granflow.silo.vertices._seed_fractions``; the top corner's seed keeps uniform points) instead
 of uniformly along the seed.  Old and new, resolution 12 and 48: default wall_sigma_n_max
 25137.24 / 25138.84 and 25153.21 / 25153.25 (differences 6.4e-5 and 1.5e-6 relative, against
 6e-4 between the resolutions), line ends 2.5e-4 and 1.8e-5 apart; filling wall_sigma_n_max

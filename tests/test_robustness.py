@@ -176,7 +176,7 @@ def test_filling_top_corner_switches_from_a_jump_to_a_fan():
     strength, and the wall pressure is continuous: 3e-4 between 0.1 deg below and 0.01 deg above,
     5.6e-4 from 0.2 deg below.  Below the switch the corner line reaches the axis with a weak
     jump (0.045 deg from 0.2 below), continued across as the characteristic from the axis vertex
-    (hopper._weak_vertex_region; the gap is then 2.9e-4 from 0.1 deg below, 1.6e-4 from 0.05, at
+    (granflow.silo.vertices._weak_vertex_region; the gap is then 2.9e-4 from 0.1 deg below, 1.6e-4 from 0.05, at
     12 and 24 alike, where the near-characteristic axis line folded in region 3)."""
     phi = math.radians(30.0)
     sin_omega = math.sin(math.radians(FILLING_SWITCH)) / math.sin(phi)

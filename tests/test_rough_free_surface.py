@@ -190,7 +190,7 @@ def test_ordinary_free_surface_walls_tend_to_the_traced_rough_solution(runs):
     """The traced fully rough solution is the limit phi_w -> phi of ordinary walls: the line ends
     approach it with gaps ~ sqrt(phi - phi_w), the grazing angle of the arriving alpha lines.
     29 and 29.5 deg are marched; 29.9 deg, whose alpha lines meet the wall at 2.3 deg (below
-    hopper.TRACE_GRAZING_DEG), is traced like the rough wall (marched, its corner region folded).
+    granflow.silo.regions.TRACE_GRAZING_DEG), is traced like the rough wall (marched, its corner region folded).
     Measured at resolution 24: the second line's end on the wall 0.599, 0.535, 0.448 -> 0.381 m,
     gap / sqrt(phi - phi_w) = 0.217, 0.218, 0.212 m/sqrt(deg); the first line's end on the axis
     2.085, 2.101, 2.123 -> 2.140 m, 0.055, 0.056, 0.056; the largest wall pressure 17535, 17140,

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from granflow import hopper
+from granflow.silo import solve
 from granflow.net import Net, Row
 from granflow.problem import HopperProblem
 from granflow.velocity import (SlipBoundary, characteristic_residuals, double_shearing_residuals, march_velocity,
@@ -34,7 +34,7 @@ def test_characteristic_relations_are_equations_10_and_11():
 
 def _radial_velocity_errors(resolution):
     problem = HopperProblem(top="radial", resolution=resolution)
-    solution = hopper._solve_radial_top(problem)
+    solution = solve._solve_radial_top(problem)
     net, field, radius = solution["regions"][0]["net"], solution["radial"], solution["radius"]
     theta_w = problem.geometry.theta_w_rad
     first = net.rows[0]

@@ -5,7 +5,7 @@ In the filling state the first line can reach the axis within a fraction of a de
 axis value ``psi = 90 deg``: the line the axis vertex would start is within half that jump of a
 characteristic, its nodes amplify errors like the inverse of the jump and its march failed at
 every resolution.  A weak jump is replaced by the characteristic from the vertex (the edge of
-the upstream net), across which the region below continues (``hopper._weak_vertex_region``).
+the upstream net), across which the region below continues (``granflow.silo.vertices._weak_vertex_region``).
 """
 
 import math
@@ -90,7 +90,7 @@ def test_weak_axis_reflection_solves_at_48(inputs, jump):
 # above it.  The vertex seed's points put its nodes where that region's characteristics reach it:
 # where they were too sparse (the line turning by 2-4 times its margin in one step) its Newton
 # solve failed or the next cell inverted, at every resolution.  The region is marched again on a
-# seed twice as fine (and closer to the vertex) until it solves (hopper._refine_after).
+# seed twice as fine (and closer to the vertex) until it solves (granflow.silo.vertices._refine_after).
 REFINED = [
     dict(theta_w=13.2, phi=37.56, phi_w=17.87, surcharge=5000.0),
     dict(theta_w=21.12, phi=42.69, phi_w=15.77, surcharge=1000.0),

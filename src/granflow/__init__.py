@@ -9,7 +9,9 @@ Layers (see docs/architecture.md):
 * :mod:`granflow.problem` -- immutable problem data (material, geometry, state, resolution).
 * :mod:`granflow.unitprocess` and :mod:`granflow.net` -- the numerics: unit processes and the
   generation-by-generation march of one region of the characteristic net.
-* :mod:`granflow.hopper` -- orchestration of the regions of a hopper; :func:`solve_hopper`.
+* :mod:`granflow.silo` -- orchestration of the regions of a hopper (entry, region loop, vertices,
+  velocity stage, assembly, failure diagnosis); :func:`solve_hopper`.  (:mod:`granflow.hopper`:
+  its deprecated aliases, for one release.)
 * :mod:`granflow.results` -- the result object and its results folder; :func:`load`.
 * :mod:`granflow.exact` -- exact and semi-exact solutions (Rankine, Prandtl, Jenike radial stress
   and velocity fields of wedges and cones); :mod:`granflow.massflow` -- Jenike's conical

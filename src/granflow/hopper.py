@@ -8,6 +8,8 @@ does not change the solver (set it on its module, e.g. ``granflow.silo.vertices.
 
 from __future__ import annotations
 
+import warnings
+
 from .silo.assemble import (BOUNDARY_CODES, _above, _assemble, _cut_at_outlet, _first_wall_node_below,  # noqa: F401
                             _line_graph, _line_type_margins, _line_velocity_summary, _mean_over_wall, _wall_forces,
                             _wall_teeth)
@@ -22,3 +24,6 @@ from .silo.vertices import (CORNER_SEED_DISTANCE, MAX_SEED_INTERVALS, SEED_DISTA
                             _seed, _seed_fractions, _top_corner_fan, _vertex_seed, _weak_vertex_region)
 
 __all__ = ["solve_hopper", "BOUNDARY_CODES"]
+
+warnings.warn("granflow.hopper is deprecated and will be removed in the next release: use granflow.solve_hopper "
+              "or the modules of granflow.silo", DeprecationWarning, stacklevel=2)
