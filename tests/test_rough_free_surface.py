@@ -113,13 +113,14 @@ def test_marched_ordinary_corner_region_converges_to_the_traced_one(monkeypatch)
     marched corner region converges to the net traced in its exact corner field, node by node,
     with the same topology (positions 3.0e-2 -> 9.8e-3 of the distance to the corner from
     resolution 12 to 24)."""
-    from granflow import corner_net, hopper
+    from granflow import corner_net
+    from granflow.silo import diagnosis
 
     class Stop(Exception):
         pass
 
     got = {}
-    march, corner_field = hopper.march, exact.free_surface_corner
+    march, corner_field = diagnosis.march, exact.free_surface_corner
 
     def spy_field(*args):
         got["field"] = corner_field(*args)
@@ -132,7 +133,7 @@ def test_marched_ordinary_corner_region_converges_to_the_traced_one(monkeypatch)
             raise Stop
         return net
 
-    monkeypatch.setattr(hopper, "march", spy)
+    monkeypatch.setattr(diagnosis, "march", spy)  # the march of the regions below a line
     monkeypatch.setattr(exact, "free_surface_corner", spy_field)
     corner = (1.0 / math.tan(THETA_W), 1.0)
     errors = []
@@ -189,7 +190,7 @@ def test_ordinary_free_surface_walls_tend_to_the_traced_rough_solution(runs):
     """The traced fully rough solution is the limit phi_w -> phi of ordinary walls: the line ends
     approach it with gaps ~ sqrt(phi - phi_w), the grazing angle of the arriving alpha lines.
     29 and 29.5 deg are marched; 29.9 deg, whose alpha lines meet the wall at 2.3 deg (below
-    hopper.TRACE_GRAZING_DEG), is traced like the rough wall (marched, its corner region folded).
+    granflow.silo.regions.TRACE_GRAZING_DEG), is traced like the rough wall (marched, its corner region folded).
     Measured at resolution 24: the second line's end on the wall 0.599, 0.535, 0.448 -> 0.381 m,
     gap / sqrt(phi - phi_w) = 0.217, 0.218, 0.212 m/sqrt(deg); the first line's end on the axis
     2.085, 2.101, 2.123 -> 2.140 m, 0.055, 0.056, 0.056; the largest wall pressure 17535, 17140,
