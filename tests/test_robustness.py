@@ -556,8 +556,10 @@ def _inputs(draw):
 #: CPU seconds one example may take.  With the compiled core the slowest drawn example takes
 #: under 1 s; before it, 8 s (theta_w = 5, a weightless run under a surcharge: 46 regions,
 #: 31 000 nodes at resolution 6).  A fully rough free surface at resolution 12 traces its corner
-#: region on a seed 8 times finer (1.5-5 s).
-CPU_SECONDS_PER_EXAMPLE = 20.0
+#: region on a seed 8 times finer (1.5-5 s).  A weak-line case that fails after refining its
+#: regions' seeds to the cap of 768 intervals (hopper: granflow.silo.vertices._refine_after) takes
+#: 16-24 CPU s (phi = 45, theta_w = 14.78: region 20 folds at every refinement); 20 s before them.
+CPU_SECONDS_PER_EXAMPLE = 45.0
 #: Share of the examples inside the documented domain that must solve (and at least 5), so that
 #: the test cannot pass with a solver that fails everywhere (or stops at a limit everywhere);
 #: hypothesis favours the domain's edges, where the named limits lie.  (With the refined vertex

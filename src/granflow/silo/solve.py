@@ -66,9 +66,10 @@ def solve_hopper(problem: HopperProblem | None = None, **inputs) -> HopperResult
 
 
 def _kernel_compile_timer():
-    """A context that measures the time numba spends compiling the kernels (or loading them from
-    its cache) inside it: numba's ``numba:compile`` event, nested calls counted once
-    (:class:`numba.core.event.TimingListener`), so that ``runtime_s`` is the solve alone."""
+    """A context that measures the time numba spends compiling the kernels inside it (numba's
+    ``numba:compile`` event, nested calls counted once: :class:`numba.core.event.TimingListener`),
+    so that ``runtime_s`` is the solve alone; loading them from numba's disk cache fires no such
+    event and stays in ``runtime_s``."""
     from numba.core import event
 
     return event.install_listener("numba:compile", event.TimingListener())
