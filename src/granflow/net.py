@@ -502,6 +502,9 @@ class DiscontinuityBoundary:
         self.end_on = None
         self.family = None
         self.min_margin = math.inf
+        #: How many times finer than the resolution the seed of the region below was (set by the
+        #: caller that refined it).
+        self.seed_refinement = 1
 
     def _record(self, table, end, alpha):
         """Keep the nodes the march computed (rows of :data:`granflow._kernels.LINE_COLUMNS`)."""

@@ -165,8 +165,8 @@ def _vertex_loop(top, regions, vertex, plus_state):
         if traced:
             regions[-1]["traced_in_corner_field"] = True
         lines.append({"line": line, "start_on": "corner" if k == 2 else on, "vertex": vertex})
-        if refine > 1 and not traced and not (on == "wall" and top.rough and plus_state[0] > 0.0):
-            lines[-1]["seed_refinement"] = refine
+        if line.seed_refinement > 1:
+            lines[-1]["seed_refinement"] = line.seed_refinement
         if line.end_on in ("axis", "wall"):
             end = line.nodes[-1]
             vertex, on = (end["x"], end["y"]), line.end_on
@@ -258,6 +258,7 @@ def _marched_vertex_region(top, k, plus, seed, corner_field, ends, boundary, ref
             if not _refine_after(exc, name, n * refine, limit):
                 raise
             refine *= 2
+    line.seed_refinement = refine
     return net, line, data.orientation, left, right, refine
 
 
