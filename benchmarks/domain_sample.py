@@ -13,6 +13,11 @@ any line, relative), ``balance`` (the largest vertical balance residual of the s
 
     python benchmarks/domain_sample.py N RESOLUTIONS [GEOMETRY] [FIRST_SEED] > sample.jsonl
     python benchmarks/domain_sample.py 200 12,24,48 > sample.jsonl
+
+``GEOMETRY`` ``silo`` samples wedge silos (docs/silo.md): a bin of height in [0.5, 8] m (the top
+width is 2 m) drawn from ``random.Random(20000 + i)``, in the filling state under the flat top
+(surcharge as above); ``silo-deep`` the same bins under the deep top, filling or the passive bin
+(``bin_state = passive``) in discharge.
 """
 import json
 import random
@@ -37,6 +42,14 @@ def run(args):
     from granflow import limits
     from granflow.problem import HopperProblem
     c = case(i); c.update(resolution=res, geometry=geometry)
+    if geometry.startswith("silo"):
+        c.update(geometry="wedge", bin_height=round(random.Random(20_000 + i).uniform(0.5, 8.0), 2))
+        if geometry == "silo":
+            c["state"] = "filling"
+        else:
+            c.update(top="deep", surcharge=0.0)
+            if c["state"] == "discharge":
+                c["bin_state"] = "passive"
     t = time.perf_counter()
     limit = None
     checked = {}

@@ -38,7 +38,7 @@ def main(resolution=24, out="examples-output"):
     assert jumps < 1e-8 and np.allclose(friction, np.tan(np.radians(11.5)), rtol=1e-9)
     assert max(abs(b) for b in balance) < 2e-2
     # plot: every figure, the ParaView files and report.html, in one atomic folder
-    folder = result.save(Path(out) / "default-hopper")
+    folder = granflow.save(result, Path(out) / "default-hopper")
     print(f"results folder written to {folder}/ (open report.html)")
     return result
 

@@ -1,6 +1,8 @@
 import atexit
 import os
 import shutil
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -16,6 +18,27 @@ os.environ["PYTHONPATH"] = os.pathsep.join([_SRC] + [p for p in os.environ.get("
 # The suite keeps its corner-root cache (granflow.exact) to itself, empty at the start.
 os.environ["GRANFLOW_CACHE_DIR"] = tempfile.mkdtemp(prefix="granflow-test-cache-")
 atexit.register(shutil.rmtree, os.environ["GRANFLOW_CACHE_DIR"], True)
+
+
+def pytest_sessionstart(session):
+    """Compile the solver's kernels once, before the tests (and pytest-xdist's workers) start.
+
+    On a fresh install the first process that solves compiles numba's kernels and the command
+    line says so on standard error (``granflow._first_run.MESSAGE``).  Which subprocess test that
+    is would depend on the order the workers run the tests in, and tests that count the lines of
+    standard error would fail by chance: one warm-up here makes every test see a warm cache (the
+    cold-cache message has its own test).  It costs the compile time once instead of once per
+    worker."""
+    if hasattr(session.config, "workerinput"):  # an xdist worker: the controller has done it
+        return
+    from granflow._first_run import kernels_need_compiling
+
+    if not kernels_need_compiling():
+        return
+    with tempfile.TemporaryDirectory(prefix="granflow-warm-up-") as folder:
+        subprocess.run([sys.executable, "-m", "granflow", "hopper", "--resolution", "6", "--no-figures",
+                        "--out", str(Path(folder) / "run")], check=True, capture_output=True)
+    assert not kernels_need_compiling(), "the warm-up run left numba's kernel cache cold"
 
 
 @pytest.fixture(autouse=True)

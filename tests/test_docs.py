@@ -167,8 +167,8 @@ def test_the_architecture_diagram_draws_the_imports():
     imports ``B``."""
     page = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
     diagram = re.search(r"```mermaid\n(.*?)```", page, flags=re.S).group(1)
-    module = {"package": "__init__", "kernels": "_kernels", "workers": "_workers", "first_run": "_first_run",
-              "files": "_files"}
+    module = {"package": "__init__", "workers": "_workers", "first_run": "_first_run",
+              "files": "_files", "ranges": "_ranges"}
     subpackages = [p.name for p in (ROOT / "src" / "granflow").iterdir() if (p / "__init__.py").is_file()]
 
     def name(node_id):

@@ -3,7 +3,7 @@
 :func:`atomic_file` is the one way granflow writes a single file (``sweep.csv``, the mass-flow
 chart, a radial profile, the corner-root cache): into a temporary file beside the target, which
 replaces the target only once it is complete.  A results folder is written the same way one
-level up (:meth:`granflow.results.HopperResult.save`).
+level up (:func:`granflow.save`).
 """
 
 from __future__ import annotations

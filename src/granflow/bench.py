@@ -21,9 +21,11 @@ Figures (medians of ``repeat`` runs, more for runs shorter than :data:`MIN_TIMED
   (default case; the kernels' compilation is cached on disk by then);
 * ``warm_hopper_seconds`` -- the same with the figures (the default run as a user runs it again);
 * ``first_run_seconds`` -- wall time of the first ``granflow hopper`` after an install: a fresh
-  process with empty numba and granflow caches (``NUMBA_CACHE_DIR``, ``GRANFLOW_CACHE_DIR`` set
-  to new folders), figures included, once; ``first_run_compile_s`` is the ``compile_s`` its
-  ``summary.json`` reports;
+  process with the kernels as the install left them (compiled when the wheel was built,
+  ``setup.py``) and an empty granflow cache (``GRANFLOW_CACHE_DIR`` a new folder), figures
+  included, once; ``first_run_compile_s`` is the ``compile_s`` its ``summary.json`` reports;
+  ``cold_compile_run_seconds`` and ``cold_compile_s`` the same with an empty numba cache too
+  (``NUMBA_CACHE_DIR`` a new folder: what the build step pays once);
 * ``end_to_end`` -- ``{resolution, nodes, seconds, us_per_node}`` of solve, velocity, assembly
   and the results folder without figures (``solve_hopper`` then ``save``) at resolution
   :data:`END_TO_END_RESOLUTION`;
@@ -111,30 +113,46 @@ def _folder_bytes(folder):
 
 
 def _first_run():
-    """The first ``granflow hopper`` after an install: empty numba and granflow caches."""
+    """The first ``granflow hopper`` after an install: the kernels as the install left them
+    (compiled for this machine when the wheel was built, ``setup.py``) and an empty granflow
+    cache; and, apart, the same with an empty numba cache too (what the build step pays, and what
+    a first run pays where the build could not compile)."""
+    first = _timed_hopper(numba_cache=False)
+    cold = _timed_hopper(numba_cache=True)
+    return {"first_run_seconds": first[0], "first_run_compile_s": first[1],
+            "cold_compile_run_seconds": cold[0], "cold_compile_s": cold[1]}
+
+
+def _timed_hopper(numba_cache):
+    """Wall time and ``compile_s`` of a fresh ``granflow hopper`` (figures included) with an empty
+    granflow cache, and an empty numba cache if ``numba_cache``."""
     import os
     from pathlib import Path
 
     with tempfile.TemporaryDirectory() as folder:
-        env = dict(os.environ, NUMBA_CACHE_DIR=f"{folder}/numba", GRANFLOW_CACHE_DIR=f"{folder}/granflow")
+        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+        env["GRANFLOW_CACHE_DIR"] = f"{folder}/granflow"
+        if numba_cache:
+            env["NUMBA_CACHE_DIR"] = f"{folder}/numba"
         start = time.perf_counter()
         subprocess.run([sys.executable, "-m", "granflow", "hopper", "--out", f"{folder}/run"], check=True,
                        capture_output=True, env=env)
         seconds = time.perf_counter() - start
         summary = json.loads((Path(folder) / "run" / "summary.json").read_text())
-    return {"first_run_seconds": seconds, "first_run_compile_s": summary.get("compile_s")}
+    return seconds, summary.get("compile_s")
 
 
 def _end_to_end(resolution, repeat):
     """Solve, velocity, assembly and the results folder (no figures) of the default hopper."""
-    from .silo import solve_hopper
     from .problem import HopperProblem
+    from .run import save
+    from .silo import solve_hopper
 
     problem = HopperProblem(resolution=resolution)
     with tempfile.TemporaryDirectory() as folder:
         def run():
             result = solve_hopper(problem)
-            result.save(f"{folder}/run", figures=False)
+            save(result, f"{folder}/run", figures=False)
             return result.summary["nodes"]
         seconds, nodes = _median_time(run, repeat)
     return {"resolution": resolution, "nodes": nodes, "seconds": seconds, "us_per_node": 1e6 * seconds / nodes}
@@ -147,7 +165,7 @@ def _radial_march(resolution):
 
     problem = HopperProblem.from_inputs(top="radial", resolution=resolution)  # a single smooth region
     solution = _solve_radial_top(problem)
-    return solution["regions"][0]["net"].node_count
+    return solution.regions[0].net.node_count
 
 
 def _hopper_runs(top, resolutions, repeat):

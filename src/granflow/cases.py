@@ -13,8 +13,8 @@ import numpy as np
 
 from . import exact
 from .net import CauchyData, ChainBoundary, LineBoundary, PrescribedBoundary, Row, march
+from .net.unitprocess import fan_nodes
 from .physics import CoulombLaw, normalise_state
-from .unitprocess import fan_nodes
 
 
 @dataclass

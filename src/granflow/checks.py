@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from .physics import stress_from_p_psi, traction
+from .problem import Container, HopperProblem
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)
 
@@ -37,16 +38,25 @@ def section_weight(result, y):
     return 2.0
 
 
-def volume_between(result, x_low, x_high):
-    """Volume of the hopper between the heights ``x_low < x_high`` (above the apex).
+def container(result) -> Container:
+    """The container of a result (its wall segments), rebuilt from its inputs."""
+    return HopperProblem.from_inputs(**{k: v for k, v in result.inputs.items()}).geometry.container
 
-    Wedge: ``(x_high^2 - x_low^2) tan(theta_w)`` (m^3 per metre out of plane); cone:
-    ``pi tan^2(theta_w) (x_high^3 - x_low^3) / 3`` (m^3).
+
+def volume_between(result, x_low, x_high):
+    """Volume of the container between the heights ``x_low < x_high`` (above the apex).
+
+    Hopper, wedge: ``(x_high^2 - x_low^2) tan(theta_w)`` (m^3 per metre out of plane); cone:
+    ``pi tan^2(theta_w) (x_high^3 - x_low^3) / 3`` (m^3).  A bin above the hopper (``x`` above
+    ``x_top`` of the hopper) adds ``top_width (x_high - x)`` or ``pi top_width^2 / 4 (x_high - x)``.
     """
     tan_w = math.tan(math.radians(result.inputs["theta_w"]))
+    x_joint = 0.5 * result.inputs["top_width"] / tan_w
+    low, high = min(x_low, x_joint), min(x_high, x_joint)
+    above = max(x_high, x_joint) - max(x_low, x_joint)
     if is_conical(result):
-        return math.pi * tan_w ** 2 * (x_high ** 3 - x_low ** 3) / 3.0
-    return (x_high ** 2 - x_low ** 2) * tan_w
+        return math.pi * tan_w ** 2 * (high ** 3 - low ** 3) / 3.0 + math.pi * x_joint ** 2 * tan_w ** 2 * above
+    return (high ** 2 - low ** 2) * tan_w + 2.0 * x_joint * tan_w * above
 
 
 def traction_jumps(result, k):
@@ -99,7 +109,7 @@ def sample(result, x, y, what="stress"):
     result returned by ``solve_hopper``.  ``what="velocity"`` returns
     ``(u, v, region)`` instead.
     """
-    from .interpolate import TriangulatedField
+    from .net.interpolate import TriangulatedField
 
     if result.solution is None:
         raise ValueError("sampling needs a result returned by solve_hopper (not a loaded one)")
@@ -110,9 +120,9 @@ def sample(result, x, y, what="stress"):
     psi = np.empty_like(x)
     for reg in np.unique(regions):
         sel = regions == reg
-        net = result.solution["regions"][reg - 1]["net"]
-        info = result.solution["regions"][reg - 1]
-        values = (info["u"], info["v"]) if what == "velocity" else None
+        info = result.solution.regions[reg - 1]
+        net = info.net
+        values = (info.velocity.u, info.velocity.v) if what == "velocity" else None
         field = TriangulatedField(net, name=f"region {reg}", values=values)
         p[sel], psi[sel] = field.many(x[sel], y[sel])
         net.release()
@@ -121,8 +131,7 @@ def sample(result, x, y, what="stress"):
 
 def _section_points(result, x_cut, pieces):
     """Gauss points and weights across the section ``x = x_cut`` (half width), split where lines cross it."""
-    theta_w = math.radians(result.inputs["theta_w"])
-    y_wall = x_cut * math.tan(theta_w)
+    y_wall = float(container(result).wall_y(x_cut))
     cuts = [0.0, y_wall]
     k = 1
     while f"disc{k}_x" in result.field:
@@ -169,14 +178,20 @@ def section_force(result, x_cut, pieces=64):
     return float(weights @ (-sxx * section_weight(result, ys)))
 
 
+def _wall_angles(result):
+    """The angle from the vertical of the wall at each row of the wall table (radians; at a silo's
+    transition the first row is the bin's, the next the hopper's: the assembly's rule)."""
+    return container(result).row_angles(result.wall["x"])
+
+
 def wall_vertical_reaction(result, x_cut):
     """Upward force of both walls on the material above ``x = x_cut``, N/m (trapezoidal rule).
 
     For a cone, of the whole conical wall (``int (sigma_n sin theta_w + tau cos theta_w) 2 pi y ds``), N.
     """
-    theta_w = math.radians(result.inputs["theta_w"])
     w = result.wall
-    vertical = w["sigma_n"] * math.sin(theta_w) + w["tau"] * math.cos(theta_w)
+    theta_w = _wall_angles(result)
+    vertical = w["sigma_n"] * np.sin(theta_w) + w["tau"] * np.cos(theta_w)
     x = w["x"]
     above = x >= x_cut
     s, v, y = w["s"][above], vertical[above], w["y"][above]
@@ -203,7 +218,9 @@ def vertical_balance(result, x_cut):
     inp = result.inputs
     x_top = result.summary["x_top"]
     weight = inp["density"] * inp["g"] * volume_between(result, x_cut, x_top)
-    if is_conical(result):
+    if inp.get("top") == "deep":  # the deep field's vertical stress on the top of the bin
+        load = section_force(result, x_top)
+    elif is_conical(result):
         load = inp["surcharge"] * math.pi * 0.25 * inp["top_width"] ** 2
     else:
         load = inp["surcharge"] * inp["top_width"]
@@ -234,9 +251,10 @@ def grid(result, rows):
     strictly inside and each stands for the same area.
     """
     x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
-    tan_w = math.tan(math.radians(result.inputs["theta_w"]))
+    walls = container(result)
     step = (x_top - x_out) / rows
-    pts = [(x, y) for x in np.arange(x_out + 0.5 * step, x_top, step) for y in np.arange(0.5 * step, x * tan_w, step)]
+    pts = [(x, y) for x in np.arange(x_out + 0.5 * step, x_top, step)
+           for y in np.arange(0.5 * step, float(walls.wall_y(x)), step)]
     x, y = np.array(pts).T
     return x, y, step
 
@@ -267,16 +285,17 @@ def fraction_negative(work, rate, rigid=1e-6, weights=None):
 
 
 def sample_nodes(result, x, y, names):
-    """Two node fields (``names``, keys of each region of ``result.solution``) at points ``(x, y)``."""
-    from .interpolate import TriangulatedField
+    """Two node fields (``names``, fields of each region's :class:`~granflow.silo.solution.RegionVelocity`) at points ``(x, y)``."""
+    from .net.interpolate import TriangulatedField
 
     regions = _region_of(result, x, y)
     out = (np.empty_like(x), np.empty_like(x))
     for reg in np.unique(regions):
         sel = regions == reg
-        info = result.solution["regions"][reg - 1]
-        field = TriangulatedField(info["net"], name=f"region {reg}", values=(info[names[0]], info[names[1]]))
+        info = result.solution.regions[reg - 1]
+        values = (getattr(info.velocity, names[0]), getattr(info.velocity, names[1]))
+        field = TriangulatedField(info.net, name=f"region {reg}", values=values)
         a, b = field.many(x[sel], y[sel])
         out[0][sel], out[1][sel] = a, b
-        info["net"].release()
+        info.net.release()
     return out

@@ -17,7 +17,7 @@ import sys
 
 from ._version import __version__
 from .config import HOPPER_OPTIONS, HOPPER_RUN_OPTIONS, SWEEP_RUN_OPTIONS, add_arguments
-from .errors import GranflowError, NumericalError, ParameterError
+from .errors import GranflowError, NumericalError, ParameterError, TransitionSwitchError
 
 EXIT_NUMERICAL = 1
 EXIT_INPUT = 2
@@ -185,7 +185,9 @@ def _origin(exc) -> str:
 
 
 def _fully_rough_notice(inputs) -> str | None:
-    if inputs["phi_w"] >= inputs["phi"]:
+    from .physics import is_fully_rough
+
+    if is_fully_rough(inputs["phi"], inputs["phi_w"]):
         return (f"granflow: notice: phi_w = {inputs['phi_w']:g} >= phi = {inputs['phi']:g}: the wall is fully "
                 "rough (phi_w is replaced by phi: wall shear = sigma_n tan(phi), the material shears along the "
                 "wall)")
@@ -205,7 +207,7 @@ def _cmd_hopper(args) -> int:
     from .limits import check_memory
     from .outdir import check_results_out, recover
     from .problem import HopperProblem
-    from .sweep import solve_and_save
+    from .run import run_case
 
     values = resolve(args, HOPPER_OPTIONS + HOPPER_RUN_OPTIONS)
     problem = HopperProblem.from_inputs(**{k: values[k] for k in PROBLEM_KEYS})
@@ -216,7 +218,11 @@ def _cmd_hopper(args) -> int:
         _say(notice)
     _say_if_compiling()
     try:
-        result = solve_and_save(problem, values["out"], figures=not values["no_figures"])
+        result = run_case(problem, values["out"], figures=not values["no_figures"])
+    except TransitionSwitchError as exc:  # the bin and the transition values; nothing written
+        _print_transition(exc.transition, values["json"])
+        _say(f"granflow: stopped before the hopper: {exc.explain()}")
+        return EXIT_NUMERICAL
     except NumericalError as exc:
         if exc.limit is None:  # say whether docs/solvable_domain.md states that these inputs solve
             from .limits import documented_domain
@@ -231,13 +237,32 @@ def _cmd_hopper(args) -> int:
         print(f"{result.message}: {s['nodes']} nodes in {s['regions']} region(s), {s['runtime_s']:.3f} s{compiled}")
         print(f"wall normal stress: max {s['wall_sigma_n_max']:.6g} Pa, mean {s['wall_sigma_n_mean']:.6g} Pa")
         if s["discontinuities"]:
-            print(f"{len(s['discontinuities'])} stress discontinuities, from the top corner to the "
+            start = "the transition" if s["discontinuities"][0]["start_on"] == "transition" else "the top corner"
+            print(f"{len(s['discontinuities'])} stress discontinuities, from {start} to the "
                   f"{s['discontinuities'][-1]['end_on']}")
+        if s.get("transition"):
+            t = s["transition"]
+            print(f"wall normal stress at the transition (x = {t['x']:.4g} m): {t['sigma_n_above']:.6g} Pa above, "
+                  f"{t['sigma_n_below']:.6g} Pa below (ratio {t['ratio']:.4g})")
         if problem.geometry.conical:
             print(f"forces over the full circumference: wall normal {s['wall_force_normal']:.6g} N, "
                   f"outlet {s['outlet_force']:.6g} N")
         print(f"results written to {values['out']}/")
     return 0
+
+
+def _print_transition(transition, as_json):
+    """The values at a silo's switch of state (:class:`granflow.errors.TransitionSwitchError`)."""
+    if as_json:
+        print(json.dumps({"status": 1, "transition": transition}, indent=2))
+        return
+    low, high = transition["sigma_n_below_range"]
+    print(f"transition at x = {transition['x']:.6g} m (active bin over passive hopper):")
+    print(f"  wall normal stress just above: {transition['sigma_n_above']:.6g} Pa")
+    print(f"  just below (plain vertex): {transition['sigma_n_below']:.6g} Pa, ratio {transition['ratio']:.4g}")
+    print(f"  just below, over the admissible line-side states: {low:.6g} to {high:.6g} Pa")
+    print(f"  switch line: rises {transition['line_angle_deg']:.4g} deg above the horizontal toward the axis, "
+          f"p-/p+ = {transition['pressure_ratio']:.4g}")
 
 
 def _read_sweep_config(path, options) -> dict:
@@ -318,10 +343,10 @@ def _cmd_sweep(args) -> int:
 def _cmd_radial(args) -> int:
     from .exact import radial_field
     from .limits import check_output_file
-    from .problem import Material, WedgeHopper
+    from .problem import Hopper, Material
 
     Material(phi=args.phi)
-    WedgeHopper(theta_w=args.theta_w, phi_w=args.phi_w, kind=args.geometry)
+    Hopper(theta_w=args.theta_w, phi_w=args.phi_w, kind=args.geometry)
     if args.profile:
         check_output_file(args.profile, "profile")
     notice = _fully_rough_notice({"phi": args.phi, "phi_w": args.phi_w})
@@ -374,13 +399,14 @@ def _write_profile(path, field):
 
 
 def _cmd_massflow(args) -> int:
+    from .design.massflow import critical_half_angle, near_singular
     from .limits import check_output_file
-    from .massflow import critical_half_angle, near_singular, write_chart
+    from .plotting import write_massflow_chart
 
     if args.chart:
         check_output_file(args.out, "out")
         print("computing the boundary curves (a few minutes) ...", file=sys.stderr)
-        path = write_chart(args.out)
+        path = write_massflow_chart(args.out)
         print(f"mass-flow chart written to {path}")
         return 0
     theta_c = critical_half_angle(args.phi, args.phi_w, geometry=args.geometry)
@@ -443,7 +469,8 @@ def _cmd_bench(args) -> int:
               f"{figures['output_bytes']['total'] / 1e6:.1f} MB")
         if "first_run_seconds" in figures:
             print(f"first granflow hopper after an install: {figures['first_run_seconds']:.1f} s "
-                  f"(compiling {figures['first_run_compile_s']:.1f} s)")
+                  f"(compiling {figures['first_run_compile_s']:.1f} s; with the kernels not compiled at install: "
+                  f"{figures['cold_compile_run_seconds']:.1f} s, compiling {figures['cold_compile_s']:.1f} s)")
         e2e = figures["end_to_end"]
         print(f"end to end at resolution {e2e['resolution']} (solve and files, no figures): {e2e['nodes']} nodes "
               f"{e2e['seconds']:.2f} s, {e2e['us_per_node']:.2f} us/node")

@@ -20,6 +20,7 @@ import difflib
 import math
 from dataclasses import dataclass
 
+from ._ranges import DEFAULT_RESOLUTION, MAX_RESOLUTION, MIN_RESOLUTION
 from .errors import ConfigError
 
 _TYPE_WORDS = {float: "a number", int: "an integer", str: "a string", bool: "true or false"}
@@ -68,13 +69,16 @@ class Option:
 #: problem layer's (a test checks they agree with ``HopperProblem().inputs()``).
 HOPPER_OPTIONS = (
     Option("top", str, "flat", "top boundary: flat = horizontal surface carrying --surcharge; radial = arc r = R "
-           "carrying the Jenike radial stress field (discharge only)", choices=("flat", "radial")),
+           "carrying the Jenike radial stress field (discharge only); deep = the exact depth-invariant field of "
+           "the bin on its top (needs --bin-height > 0)", choices=("flat", "radial", "deep")),
     Option("theta_w", float, 23.0, "wall half-angle from the vertical", "deg", "(0, 90)"),
     Option("phi", float, 30.0, "angle of internal friction", "deg", "(0, 90)"),
     Option("phi_w", float, 11.5, "wall friction angle", "deg", "[0, 90)",
            note="; >= phi: a fully rough wall (phi_w is replaced by phi)"),
     Option("top_width", float, 2.0, "full width at the top", "m", "(0, 1000]"),
     Option("outlet_width", float, 0.2, "full width of the outlet", "m", "(0, top_width)"),
+    Option("bin_height", float, 0.0, "height of a bin of vertical walls on top of the hopper (a silo; its width "
+           "is --top-width, the top surface at its top)", "m", "[0, 1000]", note=" (0: the hopper alone)"),
     Option("geometry", str, "wedge", "hopper shape: wedge = plane strain; conical = axisymmetric cone (Haar-von "
            "Karman hoop stress; --top-width and --outlet-width are diameters)", choices=("wedge", "conical")),
     Option("density", float, 1500.0, "bulk density", "kg/m3", "[0, 30000]"),
@@ -83,9 +87,13 @@ HOPPER_OPTIONS = (
            note=" (0: a free surface; a weightless run needs > 0; 0 with --top radial)"),
     Option("state", str, "discharge", "stress state: discharge (passive) or filling (active)",
            choices=("discharge", "filling", "passive", "active")),
+    Option("bin_state", str, "active", "the bin's state in discharge: active = an active bin over the passive "
+           "hopper (the switch at the transition: the bin and the transition values, no hopper field yet); "
+           "passive = passive in both", choices=("active", "passive")),
     Option("inlet_velocity", float, 0.1, "speed of descent of the material at the top", "m/s", "(0, 100]",
            note=" (discharge; filling takes the default only)"),
-    Option("resolution", int, 24, "intervals along the initial data line", "", "[4, 4096]",
+    Option("resolution", int, DEFAULT_RESOLUTION, "intervals along the initial data line", "",
+           f"[{MIN_RESOLUTION}, {MAX_RESOLUTION}]",
            note="; node spacing ~ 1/N"),
 )
 

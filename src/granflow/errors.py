@@ -109,6 +109,11 @@ PHYSICAL_LIMITS = {
         "the radial top cannot carry the radial field here: the top arc is a stress characteristic "
         "near the wall (the wall friction is too high for the radial top)",
         "Use --top flat, or a wall friction below the limit (about 19 deg at phi = 30 deg)"),
+    "deep_top_characteristic": (
+        "the deep top cannot carry the bin's depth-invariant field here: its passive state makes the "
+        "horizontal top a stress characteristic near the wall (the wall friction is too high for the "
+        "passive deep top)",
+        "Use a wall friction below the limit (about 19 deg at phi = 30 deg), --state filling, or --top flat"),
     "no_admissible_line": (
         "no stress discontinuity that the material admits can leave this corner: the states on "
         "its two sides cannot be joined",
@@ -162,6 +167,25 @@ class ConvergenceError(NumericalError):
     """An iteration (unit-process corrector, Newton, shooting) did not converge."""
 
     plain = "an iteration of the solver did not converge"
+
+
+class TransitionSwitchError(NumericalError):
+    """Discharge of a silo with an active bin over the passive hopper (``bin_state = active``):
+    the bin and the values the jump conditions fix at the transition are computed
+    (:attr:`transition`, the summary's ``transition`` entry), the hopper's field below the switch
+    is not: the switch line's shape is not determined by the static problem (docs/silo.md)."""
+
+    plain = ("active bin over a passive hopper: the bin and the transition values are computed, but the "
+             "hopper's field below the switch of state is not built (the switch line's shape is an open "
+             "question, docs/silo.md); --bin-state passive --top deep solves the passive silo under the bin's exact "
+             "deep field, --state filling the filling silo")
+
+    def __init__(self, transition: dict, point):
+        super().__init__(self.plain, "transition", point)
+        self.transition = transition
+
+    def explain(self) -> str:
+        return f"{self.plain} (the transition is {self.point[0]:.3g} m above the apex)"
 
 
 class NoSolutionError(ParameterError):

@@ -501,7 +501,7 @@ class CellInterpolator:
     read through ``cos 2psi`` and ``sin 2psi``, which are continuous where ``psi`` wraps from
     ``pi`` to 0 (on the axis in discharge).  Points in no triangle get NaN.
 
-    ``mesh``: the :func:`net_mesh` of ``result`` if already built (:meth:`HopperResult.save`
+    ``mesh``: the :func:`net_mesh` of ``result`` if already built (:func:`granflow.save`
     builds it once for ``field.vtu`` and the figures).
     """
 

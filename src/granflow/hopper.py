@@ -18,7 +18,7 @@ from .silo.geometry import MAX_GENERATIONS, _Hopper, _law  # noqa: F401
 from .silo.regions import (MAX_REGIONS, MAX_SEED_CLOSER, SEED_CLOSER, TRACE_GRAZING_DEG, TRACE_REFINE,  # noqa: F401
                            WEAK_JUMP_DEG, _friction_admits, _grazing_angle, _solve_flat_top, _top_state_to_wall)
 from .silo.solve import _kernel_compile_timer, _solve_radial_top, solve_hopper  # noqa: F401
-from .silo.velocity_stage import _slip, _solve_velocity, _work_rate  # noqa: F401
+from .silo.velocity_stage import _slip, _solve_velocity  # noqa: F401
 from .silo.vertices import (CORNER_SEED_DISTANCE, MAX_SEED_INTERVALS, SEED_DISTANCE,  # noqa: F401
                             _first_line_node, _principal_seed, _refine_after, _resample_edge, _rough_wall_region,
                             _seed, _seed_fractions, _top_corner_fan, _vertex_seed, _weak_vertex_region)

@@ -154,7 +154,7 @@ def sample(problem, resolution: int = ESTIMATE_RESOLUTION) -> Sample | None:
                 result = solve_hopper(replace(problem, resolution=resolution))
             except GranflowError:
                 continue  # a coarse net that fails (e.g. an unresolved surcharge corner): try finer
-            summary = len(json.dumps(result.summary, indent=2)) + 1  # as HopperResult.save writes it
+            summary = len(json.dumps(result.summary, indent=2)) + 1  # as granflow.save writes it
             _SAMPLES[key] = Sample(result.summary["nodes"] / resolution**2, len(result.wall["x"]) / resolution,
                                    summary)
             break
@@ -193,7 +193,9 @@ def check_memory(problem, write: bool = False, workers: int = 1, per_n2: float |
     if available is None or os.environ.get("GRANFLOW_MEMORY_CHECK", "1") == "0":
         return
     if per_n2 is None:
-        if workers * memory_needed(problem, write, NODES_PER_N2_BOUND) <= available:
+        # a bin adds rows of the net's width, about resolution per half-width of its height
+        bound = NODES_PER_N2_BOUND * (1.0 + problem.geometry.bin_height / (0.5 * problem.geometry.top_width))
+        if workers * memory_needed(problem, write, bound) <= available:
             return  # fits even at the bound: no pre-solve needed
         if problem.resolution <= 2 * ESTIMATE_RESOLUTION:
             return  # the pre-solve would cost as much as the run
@@ -394,6 +396,39 @@ def radial_top_wall_friction_limit(phi: float) -> float:
     return math.degrees(math.atan(s * c / (1.0 + s * s)))
 
 
+def _outside_the_silo_domain(values: dict) -> str | None:
+    """Why a silo's inputs lie outside the domain docs/silo.md states, or ``None``: the wedge silo
+    filling under a flat top with ``phi_w <= phi - 2`` deg, or under the deep top (filling, or the
+    passive bin: past the deep top's characteristic limit it stops at the named limit), where a
+    characteristic of the bin's wall state enters the hopper at the transition."""
+    import math
+
+    from .physics import Wall, corner_transition, wall_psi
+
+    if values["geometry"] != "wedge":
+        return "a cone below a cylinder (docs/silo.md: the cone stops at the flat-top cone's limits)"
+    passive = values["state"] in ("discharge", "passive")
+    if passive and values["bin_state"] == "active":
+        return None  # the switch: the run reports the transition's values and stops (status 1)
+    if passive and values["top"] == "flat":
+        return "a passive bin under a flat top (its lines would cross the transition's: not built, docs/silo.md)"
+    if not passive and values["top"] == "flat" and values["phi_w"] > values["phi"] - 2.0:
+        return "a filling silo's free-surface corner with phi_w above phi - 2 deg (a known solver failure)"
+    if passive:
+        return None
+    phi, phi_w, theta = (math.radians(values[k]) for k in ("phi", "phi_w", "theta_w"))
+    psi_bin = float(wall_psi(0.5 * math.pi, phi, phi_w, "active", 0.5 * math.pi))
+    psi_hopper = float(wall_psi(theta + 0.5 * math.pi, phi, phi_w, "active", psi_bin))
+    up = (math.cos(theta), math.sin(theta))
+    kind, _ = corner_transition(psi_bin, psi_hopper, (-up[0], -up[1]),
+                                lambda d: up[0] * d[1] - up[1] * d[0] < -1e-12 and d[1] < -1e-12, phi, (-1.0, 1.0))
+    sigma_n, tau = Wall(theta + 0.5 * math.pi, phi, phi_w).tractions(1.0, psi_bin)
+    if kind == "determinate" and 0.0 <= tau <= math.tan(min(phi_w, phi)) * sigma_n * (1.0 + 1e-12):
+        return ("the hopper wall in the bin's domain of determinacy at the transition (docs/silo.md: the line "
+                "that must leave the wall further down is not built)")
+    return None
+
+
 def documented_domain(inputs: dict) -> str | None:
     """``None`` if docs/solvable_domain.md states that hopper ``inputs`` (the keys of
     :meth:`HopperProblem.inputs`, defaults for those missing) solve or stop at a named physical
@@ -415,6 +450,10 @@ def documented_domain(inputs: dict) -> str | None:
         return f"resolution below {DOMAIN_MIN_RESOLUTION}"
     if values["top"] == "radial":
         return None
+    if values["bin_height"] > 0.0:
+        outside = _outside_the_silo_domain(values)
+        if outside:
+            return outside
     if values["geometry"] != "wedge":
         return "a cone's flat top (docs/conical.md: it solves where its first line reaches the outlet)"
     low, high = DOMAIN_THETA_W

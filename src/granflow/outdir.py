@@ -92,14 +92,14 @@ def is_sweep_table(path) -> bool:
     """Whether ``path`` is a ``sweep.csv`` written by granflow (its header ends with the result columns)."""
     import csv
 
-    from .sweep import RESULT_COLUMNS
+    from .sweep import EARLIER_RESULT_COLUMNS, RESULT_COLUMNS
 
     try:
         with open(path, newline="", encoding="utf-8") as fh:
             header = next(csv.reader(fh))
     except (OSError, ValueError, StopIteration, csv.Error):
         return False
-    return tuple(header[-len(RESULT_COLUMNS):]) == RESULT_COLUMNS
+    return any(tuple(header[-len(columns):]) == columns for columns in (RESULT_COLUMNS, *EARLIER_RESULT_COLUMNS))
 
 
 def _is_empty(folder: Path) -> bool:

@@ -11,7 +11,10 @@ for solved and loaded results alike.
 * :func:`plot_stress` -- principal stress crosses (figure 5);
 * :func:`plot_velocity` -- velocity vectors (figure 6);
 * :func:`plot_wall_pressure` -- ``sigma_n`` against height with the Jenike radial field, the
-  EN 1991-4 discharge pressure and slice equilibrium (figure 7's quantity).
+  EN 1991-4 discharge pressure and slice equilibrium (figure 7's quantity);
+* :func:`plot_sweep_wall_pressure` -- the wall pressures of a sweep's cases;
+* :func:`plot_massflow_chart`, :func:`write_massflow_chart` -- the mass-flow chart of conical
+  hoppers (:mod:`granflow.design.massflow`).
 """
 
 from __future__ import annotations
@@ -38,15 +41,23 @@ def _axes(ax, figsize=(6.0, 8.0)):
     return ax
 
 
+def _field_size(result, size):
+    """The figure size of a field plot: wider for a silo, whose legend stands beside it."""
+    if result.inputs.get("bin_height", 0.0) > 0.0:
+        return (size[0] + 2.5, size[1])
+    return size
+
+
 def _outline(ax, result):
-    inp = result.inputs
-    x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
-    tan_w = math.tan(math.radians(inp["theta_w"]))
-    ys = [-x_out * tan_w, -x_top * tan_w, x_top * tan_w, x_out * tan_w]
-    xs = [x_out, x_top, x_top, x_out]
-    ax.plot(ys[:2], xs[:2], color="0.2", lw=1.5)
-    ax.plot(ys[2:], xs[2:], color="0.2", lw=1.5, label="wall")
-    ax.plot([ys[0], ys[3]], [x_out, x_out], color="0.2", lw=0.8, ls=":", label="outlet")
+    from .checks import container
+
+    walls = container(result)
+    corners = [walls.top_corner] + [segment.bottom for segment in walls.segments]
+    xs = [c[0] for c in corners]
+    ys = [c[1] for c in corners]
+    ax.plot([-y for y in ys], xs, color="0.2", lw=1.5)
+    ax.plot(ys, xs, color="0.2", lw=1.5, label="wall")
+    ax.plot([-ys[-1], ys[-1]], [xs[-1], xs[-1]], color="0.2", lw=0.8, ls=":", label="outlet")
     ax.axvline(0.0, color="0.6", lw=0.6, ls="--", label="axis of symmetry")
 
 
@@ -62,7 +73,10 @@ def _finish(ax, result, what, half=True, legend="lower right"):
     ax.set_xlabel("y, horizontal distance from the axis (m)")
     ax.set_ylabel("x, height above the apex (m)")
     ax.set_title(_title(result, what), fontsize=10)
-    ax.legend(loc=legend, fontsize=7, framealpha=0.9)
+    if result.inputs.get("bin_height", 0.0) > 0.0:  # a tall silo: the legend beside it, not over the hopper
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, framealpha=0.9)
+    else:
+        ax.legend(loc=legend, fontsize=7, framealpha=0.9)
     return ax
 
 
@@ -160,7 +174,7 @@ def plot_mesh(result, ax=None, mirror=True, max_lines=36):
     region (``None``: all).  Each colour is one ``Line2D`` of NaN-separated polylines
     (:func:`net_polylines`).
     """
-    ax = _axes(ax, figsize=(7.0, 8.0) if mirror else (6.0, 8.0))
+    ax = _axes(ax, figsize=_field_size(result, (7.0, 8.0) if mirror else (6.0, 8.0)))
     colours = {"alpha": "tab:blue", "beta": "tab:orange"}
     lines = net_polylines(result, max_lines)
     for family, other in (("alpha", "beta"), ("beta", "alpha")):
@@ -200,7 +214,7 @@ def plot_stress(result, ax=None, rows=26, cells=None):
 
     from .checks import grid
 
-    ax = _axes(ax)
+    ax = _axes(ax, figsize=_field_size(result, (6.0, 8.0)))
     x, y, step = grid(result, rows)
     p, psi = _sample(result, x, y, ("p", "psi"), cells)
     ok = np.isfinite(p) & np.isfinite(psi)
@@ -232,7 +246,7 @@ def plot_velocity(result, ax=None, rows=26, cells=None):
 
     from .checks import grid
 
-    ax = _axes(ax)
+    ax = _axes(ax, figsize=_field_size(result, (6.0, 8.0)))
     inp = result.inputs
     x, y, step = grid(result, rows)
     u, v = _sample(result, x, y, ("u", "v"), cells)
@@ -282,7 +296,8 @@ def design_wall_pressures(result, x):
     from .errors import GranflowError
 
     inp = result.inputs
-    if inp["state"] not in ("discharge", "passive") or inp.get("top", "flat") != "flat":
+    if (inp["state"] not in ("discharge", "passive") or inp.get("top", "flat") != "flat"
+            or inp.get("bin_height", 0.0) > 0.0):
         return {}
     shape = "cone" if inp.get("geometry") == "conical" else "wedge"
     try:
@@ -310,7 +325,9 @@ def plot_wall_pressure(result, ax=None, label=None, colour="k", references=True)
     ax.plot(w["sigma_n"] / 1e3, w["x"], color=colour, lw=1.6,
             label=label or "granflow, method of characteristics")
     if references and result.inputs["state"] in ("discharge", "passive"):
-        x_top = result.summary["x_top"]
+        from .checks import container
+
+        x_top = container(result).segments[-1].top[0]  # the hopper's top (a silo's transition)
         x = np.linspace(float(w["x"].min()), x_top, 200)
         radial = radial_wall_pressure(result, x)
         if radial is not None:
@@ -321,6 +338,8 @@ def plot_wall_pressure(result, ax=None, label=None, colour="k", references=True)
                     label=f"EN 1991-4 discharge, F_e p_v (F_e = {design['F']:.3g}, n = {design['n']:.3g})")
             ax.plot(design["slice"] / 1e3, x, color="tab:green", ls=":", lw=1.4,
                     label=f"slice equilibrium, F_e p_v, exponent {design['m']:.3g}")
+    if references and result.inputs.get("bin_height", 0.0) > 0.0:
+        _silo_references(ax, result)
     ax.set_xlabel("normal wall stress sigma_n (kPa, compression positive)")
     ax.set_ylabel("x, height above the apex (m)")
     ax.set_xlim(left=0.0)
@@ -328,6 +347,56 @@ def plot_wall_pressure(result, ax=None, label=None, colour="k", references=True)
     ax.set_title(_title(result, "Wall pressure"), fontsize=10)
     ax.legend(fontsize=7, loc="upper right")
     return ax
+
+
+def silo_wall_pressures(result):
+    """The design curves along a silo's wall, or ``{}`` without a bin: EN 1991-4's discharge
+    pressure over the whole wall (:func:`granflow.design.en1991_silo_wall_pressure`, as ``(x,
+    p_n)``), and Janssen's wall stress in the bin with the yielding wall's ratio of the bin's state
+    (:func:`granflow.design.janssen_wall_stress`, the like-for-like curve).  EN's curve needs
+    ``phi_w < phi`` (its discharge ratio); Janssen's ``phi_w > 0``."""
+    from . import design
+    from .errors import GranflowError
+
+    inp = result.inputs
+    if inp.get("bin_height", 0.0) <= 0.0:
+        return {}
+    shape = "cone" if inp.get("geometry") == "conical" else "wedge"
+    half = 0.5 * inp["top_width"]
+    gamma = inp["density"] * inp["g"]
+    common = {"phi": inp["phi"], "phi_w": inp["phi_w"], "unit_weight": gamma, "surcharge": inp["surcharge"],
+              "shape": shape}
+    curves = {}
+    try:
+        en = design.en1991_silo_wall_pressure(bin_height=inp["bin_height"], half_width=half, theta_w=inp["theta_w"],
+                                              x_bottom=0.5 * inp["outlet_width"] / math.tan(math.radians(
+                                                  inp["theta_w"])), **common)
+        curves["en1991"] = (en.x, en.p_n, en.transition_ratio)
+    except GranflowError:
+        pass
+    state = "active" if inp["state"] in ("filling", "active") or inp.get("bin_state") == "active" else "passive"
+    try:
+        z = np.linspace(0.0, inp["bin_height"], 200)
+        janssen = design.janssen_wall_stress(z, half_width=half, state=state, **common)
+        curves["janssen"] = (result.summary["x_top"] - z, janssen.p_n, janssen.K)
+    except GranflowError:
+        pass
+    return curves
+
+
+def _silo_references(ax, result):
+    curves = silo_wall_pressures(result)
+    if "en1991" in curves:
+        x, p_n, ratio = curves["en1991"]
+        ax.plot(p_n / 1e3, x, color="tab:red", ls="-.", lw=1.2,
+                label=f"EN 1991-4 discharge, bin and hopper (transition ratio {ratio:.3g})")
+    if "janssen" in curves:
+        x, p_n, k = curves["janssen"]
+        ax.plot(p_n / 1e3, x, color="tab:purple", ls="--", lw=1.2,
+                label=f"Janssen, yielding-wall K = {k:.3g}")
+    from .checks import container
+
+    ax.axhline(container(result).joints[0][0], color="0.6", lw=0.6, ls=":", label="transition")
 
 
 DRAW = {"mesh.png": plot_mesh, "stress.png": plot_stress, "velocity.png": plot_velocity,
@@ -391,3 +460,64 @@ def save_figures(result, folder, dpi=DPI, mesh=None):
         ax.figure.savefig(f"{folder}/{name}", dpi=dpi)
         plt.close(ax.figure)
     return names
+
+
+# ---------------------------------------------------------------------------------------------
+# The mass-flow chart of conical hoppers
+# ---------------------------------------------------------------------------------------------
+
+
+def plot_massflow_chart(phis=None, ax=None, step=None):
+    """Draw the mass-flow boundaries ``theta_c(phi_w)`` of conical hoppers for each ``phi``, like
+    Jenike's design charts (:func:`granflow.design.massflow.boundary_curve`; ``phis`` and
+    ``step`` default to its ``CHART_PHIS`` and ``CHART_STEP``)."""
+    import matplotlib.pyplot as plt
+
+    from .design import massflow
+
+    phis = massflow.CHART_PHIS if phis is None else phis
+    step = massflow.CHART_STEP if step is None else step
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.5, 5.5))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, phi in enumerate(phis):
+        points = massflow.boundary_curve(phi, step=step)
+        if not points:
+            continue
+        w, theta = np.array(points).T
+        colour = colours[k % len(colours)]
+        ax.plot(w, theta, color=colour, lw=1.8, label=f"delta = phi = {phi:g} deg")
+        fine = np.linspace(0.0, min(phi, float(w[-1])), 60)
+        approx = np.array([massflow.approximate_half_angle(phi, v) for v in fine])
+        ax.plot(fine, approx, color=colour, lw=0.9, ls="--",
+                label="closed-form approximation" if k == 0 else None)
+    ax.set_xlabel("wall friction angle phi_w (deg)")
+    ax.set_ylabel("cone half-angle from the vertical theta_c (deg)")
+    ax.set_title("Mass-flow boundaries of conical hoppers\n(conical radial stress field, Haar-von Karman hoop stress)")
+    ax.set_xlim(left=0.0)
+    ax.set_ylim(bottom=0.0)
+    ax.grid(alpha=0.3)
+    ax.text(0.04, 0.06, "mass flow below each curve", transform=ax.transAxes, fontsize=8)
+    ax.legend(fontsize=8, loc="upper right")
+    return ax
+
+
+def write_massflow_chart(path, phis=None, step=None):
+    """Write the mass-flow chart to ``path`` (PNG) atomically: a temporary file in the same
+    folder, then renamed (``granflow massflow --chart``)."""
+    import matplotlib
+
+    from ._files import atomic_file
+    from .errors import ParameterError
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    try:
+        with atomic_file(path, "wb") as fh:
+            ax = plot_massflow_chart(phis, step=step)
+            ax.figure.savefig(fh, format="png", dpi=130)
+            plt.close(ax.figure)
+    except OSError as exc:
+        raise ParameterError("out", f"cannot write {path!r}: {exc.strerror}") from None
+    return path

@@ -72,8 +72,17 @@ def _result_rows(summary):
             if conical and key in _CONICAL_ROWS:
                 unit, label = _CONICAL_ROWS[key]
             yield label, summary[key], unit, key
+    bin_, transition = summary.get("bin"), summary.get("transition")
+    if bin_:  # a silo: its bin and the wall stress across the transition
+        yield "bin height", bin_["height"], "m", "bin.height"
+        yield "Janssen's asymptotic wall stress rho g A / (U tan phi_w)", bin_["janssen_sigma_n"], "Pa", "bin.janssen_sigma_n"
+    if transition:
+        yield "transition height above the apex", transition["x"], "m", "transition.x"
+        yield "wall normal stress just above the transition", transition["sigma_n_above"], "Pa", "transition.sigma_n_above"
+        yield "wall normal stress just below the transition", transition["sigma_n_below"], "Pa", "transition.sigma_n_below"
+        yield f"their ratio ({transition['structure']})", transition["ratio"], "", "transition.ratio"
 
-_INPUT_UNITS = {"theta_w": "deg", "phi": "deg", "phi_w": "deg", "top_width": "m", "outlet_width": "m",
+_INPUT_UNITS = {"theta_w": "deg", "phi": "deg", "phi_w": "deg", "top_width": "m", "outlet_width": "m", "bin_height": "m",
                 "density": "kg/m^3", "g": "m/s^2", "surcharge": "Pa", "inlet_velocity": "m/s"}
 
 

@@ -4,8 +4,8 @@
   or a mix (``5,10:20:5``); single values are allowed.
 * :func:`build_cases` forms the Cartesian product of the swept values over fixed base inputs;
   each case's folder is named after its swept values (``phi_w=11.5,theta_w=23``).
-* :func:`run_case` is one case: :func:`solve_and_save` (the code path of ``granflow hopper``)
-  plus the row of ``sweep.csv``; it never raises for a failed case, it reports it.
+* :func:`case_row` is one case: :func:`granflow.run.run_case` (the code path of ``granflow
+  hopper``) and the row of ``sweep.csv``; it never raises for a failed case, it reports it.
 * :func:`run_sweep` runs the cases not yet finished, in local processes or on a dask
   distributed cluster, then writes ``sweep.csv`` and the overlay ``sweep_wall_pressure.png``;
   each case folder keeps what ``keep`` says (``summary.json``; by default also ``wall.csv``;
@@ -13,7 +13,7 @@
 
 A case is finished when its folder holds a ``summary.json`` whose ``inputs`` are the case's
 (and the other files its ``keep`` keeps):
-:meth:`HopperResult.save` writes a results folder whole (``summary.json`` last, inside a staging
+:func:`granflow.save` writes a results folder whole (``summary.json`` last, inside a staging
 folder that replaces the target only when complete), so a sweep that is interrupted and run
 again skips the finished cases and recomputes the others, losing none.  ``sweep.csv`` is
 rewritten after every finished case (the others ``pending``), and no local worker process
@@ -44,8 +44,11 @@ from .config import HOPPER_OPTIONS, Option
 from .errors import ConfigError
 
 #: Columns of ``sweep.csv`` after the swept parameters.
-RESULT_COLUMNS = ("status", "n_discontinuities", "wall_sigma_n_max", "wall_sigma_n_mean", "discharge_rate",
-                  "runtime_s")
+RESULT_COLUMNS = ("status", "n_discontinuities", "wall_sigma_n_max", "wall_sigma_n_mean", "transition_ratio",
+                  "discharge_rate", "runtime_s")
+#: The result columns of a ``sweep.csv`` written before the silo's column (still recognised as granflow's).
+EARLIER_RESULT_COLUMNS = (("status", "n_discontinuities", "wall_sigma_n_max", "wall_sigma_n_mean", "discharge_rate",
+                           "runtime_s"),)
 #: The ``sweep.csv`` row of a case not finished yet (the table is rewritten after each case).
 PENDING_ROW = {**dict.fromkeys(RESULT_COLUMNS), "status": "pending"}
 CSV_NAME = "sweep.csv"
@@ -202,16 +205,6 @@ def build_cases(base: dict, swept: dict) -> list:
 # ---------------------------------------------------------------------------------------------
 
 
-def solve_and_save(problem, out, figures=True, keep="all"):
-    """Solve ``problem`` and write its results folder ``out``: what ``granflow hopper`` does
-    (``keep``: the files kept, :meth:`HopperResult.save`)."""
-    from .silo import solve_hopper
-
-    result = solve_hopper(problem)
-    result.save(out, figures=figures, keep=keep)
-    return result
-
-
 def summary_row(summary: dict) -> dict:
     """The ``sweep.csv`` values of a solved case, from its ``summary.json``."""
     return {
@@ -219,6 +212,8 @@ def summary_row(summary: dict) -> dict:
         "n_discontinuities": len(summary.get("discontinuities", [])),
         "wall_sigma_n_max": summary["wall_sigma_n_max"],
         "wall_sigma_n_mean": summary["wall_sigma_n_mean"],
+        # a silo's sigma_n just below the transition over just above (none without a bin)
+        "transition_ratio": (summary.get("transition") or {}).get("ratio"),
         "discharge_rate": summary.get("discharge_rate"),  # none in the filling state
         "runtime_s": summary["runtime_s"],
     }
@@ -229,9 +224,9 @@ def failure_status(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {' '.join(str(exc).split())}".rstrip(": ")
 
 
-def run_case(inputs: dict, folder: str, figures: bool = True, keep: str = "all") -> dict:
-    """Solve and save one case (keeping ``keep``); the ``sweep.csv`` values, with ``status`` the
-    error if it failed.
+def case_row(inputs: dict, folder: str, figures: bool = True, keep: str = "all") -> dict:
+    """Solve and save one case (:func:`granflow.run.run_case`, as ``granflow hopper`` does,
+    keeping ``keep``); the ``sweep.csv`` values, with ``status`` the error if it failed.
 
     Any exception of the case is reported in the row (a failed case does not stop a sweep);
     ``runtime_s`` is then the time until the failure.
@@ -239,13 +234,17 @@ def run_case(inputs: dict, folder: str, figures: bool = True, keep: str = "all")
     start = time.perf_counter()
     try:
         from .problem import HopperProblem
+        from .run import run_case
 
-        result = solve_and_save(HopperProblem.from_inputs(**inputs), folder, figures, keep)
+        result = run_case(HopperProblem.from_inputs(**inputs), folder, figures, keep)
         return summary_row(result.summary)
     except Exception as exc:  # noqa: BLE001 - every failure of a case is a row of the sweep
         row = dict.fromkeys(RESULT_COLUMNS)
         row["status"] = failure_status(exc)
         row["runtime_s"] = time.perf_counter() - start
+        transition = getattr(exc, "transition", None)  # a silo's switch: its values are known
+        if transition is not None:
+            row["transition_ratio"] = transition["ratio"]
         return row
 
 
@@ -338,16 +337,7 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
     real.mkdir(parents=True, exist_ok=True)  # real: also where a link to a folder not made yet points
     for name, found in leftovers(real).items():  # of a sweep that was killed
         recover(real / name, found)
-    rows = [None] * len(cases)
-    todo = []
-    for i, case in enumerate(cases):
-        rows[i] = finished_row(case, out / case.name, keep)
-        if rows[i] is None:
-            todo.append(i)
-    skipped = [case for case, row in zip(cases, rows) if row is not None]
-    if skipped:
-        echo(f"skipping {len(skipped)} finished case(s) (summary.json present with the same inputs, and the "
-             f"files --keep {keep} keeps)")
+    rows, todo, skipped = _finished(cases, out, keep, echo)
     jobs = jobs or os.cpu_count() or 1
     if todo:
         where = f"on the dask cluster at {scheduler}" if scheduler else (
@@ -373,6 +363,18 @@ def run_sweep(cases, out, jobs=None, scheduler=None, figures=True, overlay=True,
         overlay_path = _overlay(out, cases, rows)
     return SweepReport(cases=cases, rows=rows, ran=[cases[i] for i in todo], skipped=skipped, csv_path=csv_path,
                        overlay_path=overlay_path)
+
+
+def _finished(cases, out, keep, echo):
+    """The rows of the cases already finished in ``out`` (``None`` for the others), the indices of
+    those to run, and the finished cases (said with ``echo``)."""
+    rows = [finished_row(case, out / case.name, keep) for case in cases]
+    todo = [i for i, row in enumerate(rows) if row is None]
+    skipped = [case for case, row in zip(cases, rows) if row is not None]
+    if skipped:
+        echo(f"skipping {len(skipped)} finished case(s) (summary.json present with the same inputs, and the "
+             f"files --keep {keep} keeps)")
+    return rows, todo, skipped
 
 
 class _Table:
@@ -410,14 +412,14 @@ def _progress(total):
 
 def _run_local(inputs, folders, saving, jobs, scheduler=None):
     """Yield ``(k, row)`` as the cases finish, in ``jobs`` spawned processes (1: in this process);
-    ``saving``: the ``(figures, keep)`` of :func:`run_case`."""
+    ``saving``: the ``(figures, keep)`` of :func:`case_row`."""
     if not inputs:
         return
     workers = min(jobs, len(inputs))
     with _progress(len(inputs)) as bar:
         if workers == 1:
             for k, (case_inputs, folder) in enumerate(zip(inputs, folders)):
-                row = run_case(case_inputs, folder, *saving)
+                row = case_row(case_inputs, folder, *saving)
                 bar.update()
                 yield k, row
             return
@@ -444,7 +446,7 @@ def _collect(pool, inputs, folders, saving, bar):
     """Submit the cases to ``pool``; yield ``(k, row)`` as they finish."""
     from concurrent.futures import as_completed
 
-    futures = {pool.submit(run_case, i, f, *saving): k for k, (i, f) in enumerate(zip(inputs, folders))}
+    futures = {pool.submit(case_row, i, f, *saving): k for k, (i, f) in enumerate(zip(inputs, folders))}
     for future in as_completed(futures):
         try:
             row = future.result()
@@ -495,7 +497,7 @@ def _run_dask(inputs, folders, saving, jobs, scheduler):
                              f"{' '.join(str(exc).split())}") from None
     try:
         figures, keep = saving
-        futures = client.map(run_case, inputs, folders, figures=figures, keep=keep, pure=False)
+        futures = client.map(case_row, inputs, folders, figures=figures, keep=keep, pure=False)
         index = {future.key: k for k, future in enumerate(futures)}
         with _progress(len(inputs)) as bar:
             for future in as_completed(futures, loop=client.loop):

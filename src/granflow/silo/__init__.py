@@ -5,7 +5,7 @@ strain; a cone (``geometry = "conical"``) is its meridian half, solved with the 
 law (:class:`~granflow.physics.CoulombLaw` with the Haar-von Karman hoop terms) and the
 axisymmetric velocity march, by the same orchestration.  The regions are built by
 :func:`granflow.net.march` with the boundaries the problem demands (the free-surface corner
-region of a (nearly) fully rough wedge wall by :func:`granflow.corner_net.corner_region_net`,
+region of a (nearly) fully rough wedge wall by :func:`granflow.net.corner.corner_region_net`,
 traced in its exact corner field); nothing here computes a node itself.
 
 The layer's modules, from the entry down:
@@ -20,9 +20,8 @@ The layer's modules, from the entry down:
 - :mod:`.geometry`: the law of a problem and the half hopper's boundaries.
 
 What it may import: the physics and problem (:mod:`granflow.physics`, :mod:`granflow.exact`,
-:mod:`granflow.problem`), the numerics (:mod:`granflow.net`, :mod:`granflow.corner_net`,
-:mod:`granflow.interpolate`, :mod:`granflow.velocity`, :mod:`granflow.unitprocess`,
-:mod:`granflow._kernels`), :mod:`granflow.limits` (the memory check before a net is filled),
+:mod:`granflow.problem`), the numerics (:mod:`granflow.net` and its modules, :mod:`granflow.net.velocity`),
+:mod:`granflow.limits` (the memory check before a net is filled),
 :mod:`granflow.errors`, :mod:`granflow.results` and :mod:`granflow.checks` (the result and the
 summary's integrals).  Never the interface or the presentation (:mod:`granflow.cli`,
 :mod:`granflow.sweep`, :mod:`granflow.plotting`, :mod:`granflow.report`,

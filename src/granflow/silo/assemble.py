@@ -12,26 +12,29 @@ from .._version import __version__
 from ..errors import NumericalError, ParameterError
 from ..physics import type_margin, wall_tractions
 from ..problem import HopperProblem
+from ..net.interpolate import TriangulatedField
 from ..results import HopperResult
+from .geometry import KEEP_TOL, _inside
+from .solution import Solution
 
 #: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
 BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
 
 
-def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
+def _assemble(problem: HopperProblem, solution: Solution) -> HopperResult:
     """The result of a solve: the kept nodes of every region, the wall table, the lines and the summary."""
     geo = problem.geometry
-    law = solution["law"]
+    law = solution.law
     x_out = geo.x_outlet
-    tol = 1e-12 * geo.top_width
-    line_arrays = [info["line"].arrays() for info in solution.get("lines", [])]
-    with_velocity = "u" in solution["regions"][0]
+    tol = KEEP_TOL * geo.top_width
+    line_arrays = [info.boundary.arrays() for info in solution.lines]
+    with_velocity = solution.with_velocity
     node_keys = ("x", "y", "p", "psi", "region") + (("u", "v") if with_velocity else ())
     keeps = _keeps(solution, geo, [_line_graph(a) for a in line_arrays], tol)
     nodes, wall_parts, below_outlet = _fill_nodes(solution, keeps, node_keys, with_velocity, x_out)
-    extra = _wall_vertex_rows(solution, line_arrays, node_keys, with_velocity)
-    if "wall_points" in solution:  # wall values read off a net that covers the wall
-        wall_parts.append(solution["wall_points"])
+    extra = _wall_vertex_rows(solution, geo.container, line_arrays, node_keys, with_velocity)
+    if solution.wall_points is not None:  # wall values read off a net that covers the wall
+        wall_parts.append(solution.wall_points)
     if extra["x"]:
         wall_parts.append({k: np.asarray(v, dtype=float if k != "region" else np.int64) for k, v in extra.items()})
     wall = _wall_table(geo, law, wall_parts, below_outlet, node_keys, with_velocity)
@@ -41,12 +44,12 @@ def _assemble(problem: HopperProblem, solution: dict) -> HopperResult:
     for name, values in field.items():
         if values.dtype.kind == "f" and not np.all(np.isfinite(values)):
             raise NumericalError(f"non-finite values in the field array {name!r}")
-    summary["wall_teeth"] = _wall_teeth(problem, wall, solution.get("radial"))
+    summary["wall_teeth"] = _wall_teeth(problem, wall, solution.radial)
     result = HopperResult(0, summary["message"], problem.inputs(), summary, field, wall)
     result.solution = solution
     _add_section_integrals(result, summary, x_out, with_velocity)
-    for info in solution["regions"]:  # the result does not carry the triangulations along
-        info["net"].stats.pop("triangulation", None)
+    for info in solution.regions:  # the result does not carry the triangulations along
+        info.net.stats.pop("triangulation", None)
     return result
 
 
@@ -54,9 +57,9 @@ def _keeps(solution, geo, graphs, tol):
     """Per region, the mask of its net's nodes that lie inside the hopper and above the region's
     downstream line."""
     keeps = []
-    for region, info in enumerate(solution["regions"], start=1):
-        net = info["net"]
-        keep = (net.y >= -tol) & (net.y <= net.x * math.tan(geo.theta_w_rad) + tol)
+    for region, info in enumerate(solution.regions, start=1):
+        net = info.net
+        keep = _inside(geo, net.x, net.y)
         if region <= len(graphs):
             keep &= _above(graphs[region - 1], net.x, net.y, tol)
         keeps.append(keep)
@@ -76,8 +79,8 @@ def _fill_nodes(solution, keeps, node_keys, with_velocity, x_out):
     wall_parts = []
     below_outlet = []  # each region's first wall node below the outlet, kept or not
     start = 0
-    for region, (info, keep) in enumerate(zip(solution["regions"], keeps), start=1):
-        flat = info["net"].flat()
+    for region, (info, keep) in enumerate(zip(solution.regions, keeps), start=1):
+        flat = info.net.flat()
         boundary = _boundary_codes(info, flat)
         part = slice(start, start + int(np.count_nonzero(keep)))
         start = part.stop
@@ -87,7 +90,7 @@ def _fill_nodes(solution, keeps, node_keys, with_velocity, x_out):
         nodes["boundary"][part] = boundary[keep]
         if with_velocity:
             for k in ("u", "v", "work_rate", "strain_rate"):
-                nodes[k][part] = info[k][keep]
+                nodes[k][part] = getattr(info.velocity, k)[keep]
         on_wall = nodes["boundary"][part] == BOUNDARY_CODES["wall"]
         wall_parts.append({k: nodes[k][part][on_wall] for k in node_keys})
         below_outlet.append(_first_wall_node_below(info, flat, boundary, x_out, region, node_keys))
@@ -97,38 +100,41 @@ def _fill_nodes(solution, keeps, node_keys, with_velocity, x_out):
 def _boundary_codes(info, flat):
     """The :data:`BOUNDARY_CODES` of a region's nodes (0 inside), from its two boundaries' names."""
     codes = np.zeros(3, dtype=np.int8)
-    codes[1] = BOUNDARY_CODES.get(info["left"], BOUNDARY_CODES["line"] if info["left"].startswith("line") else 0)
-    codes[2] = BOUNDARY_CODES.get(info["right"], BOUNDARY_CODES["line"] if info["right"].startswith("line") else 0)
+    codes[1] = BOUNDARY_CODES.get(info.left, BOUNDARY_CODES["line"] if info.left.startswith("line") else 0)
+    codes[2] = BOUNDARY_CODES.get(info.right, BOUNDARY_CODES["line"] if info.right.startswith("line") else 0)
     boundary = codes[flat["kind"]]
-    if info.get("top_corner_on_wall"):
-        # The last data point of the first row is the top corner, on the wall.
-        boundary[int(np.argmax(flat["y"][:info["net"].row_start[1]]))] = BOUNDARY_CODES["wall"]
+    if info.structure in ("radial", "deep"):
+        # The last data point of the arc or of the deep top (the first row) is the top corner, on the wall.
+        boundary[int(np.argmax(flat["y"][:info.net.row_start[1]]))] = BOUNDARY_CODES["wall"]
     return boundary
 
 
-def _wall_vertex_rows(solution, line_arrays, node_keys, with_velocity):
+def _wall_vertex_rows(solution, container, line_arrays, node_keys, with_velocity):
     """Where a line meets the wall, one row per side: the plus side (region above) and the
-    vertex state of the region below.  The top corner carries the first region's vertex state."""
-    psi_w = solution["wall_psi"]
+    vertex state of the region below.  The top corner carries the first region's vertex state;
+    a silo's transition both sides' (the bin's, region 1, and the hopper's)."""
     extra = {k: [] for k in node_keys}
-    for state in solution.get("wall_vertex_states", []):
-        for k in ("x", "y", "p", "region"):
-            extra[k].append(state[k])
-        extra["psi"].append(psi_w)
+    for state in solution.wall_vertex_states:
+        for k in ("x", "y", "p", "psi", "region"):
+            extra[k].append(getattr(state, k))
         if with_velocity:
-            uv = solution["regions"][state["region"] - 1]["vertex_velocity"]
+            region = solution.regions[state.region - 1]
+            uv = region.velocity.vertex
+            if uv is None:  # the plus side of the transition: the bin's velocity there
+                uv = TriangulatedField(region.net, name=f"region {state.region}",
+                                       values=(region.velocity.u, region.velocity.v))(state.x, state.y)
             extra["u"].append(uv[0])
             extra["v"].append(uv[1])
-    for k_line, (info, arrays) in enumerate(zip(solution.get("lines", []), line_arrays), start=1):
-        if info["line"].end_on == "wall":
+    for k_line, (info, arrays) in enumerate(zip(solution.lines, line_arrays), start=1):
+        if info.boundary.end_on == "wall":
             extra["x"].append(arrays["x"][-1])
             extra["y"].append(arrays["y"][-1])
             extra["p"].append(arrays["p_plus"][-1])
-            extra["psi"].append(psi_w)
+            extra["psi"].append(float(solution.wall_psi_on(container.segment_index(arrays["x"][-1]))))
             extra["region"].append(k_line)
             if with_velocity:
-                extra["u"].append(info["u_plus"][-1])
-                extra["v"].append(info["v_plus"][-1])
+                extra["u"].append(info.velocity.u_plus[-1])
+                extra["v"].append(info.velocity.v_plus[-1])
     return extra
 
 
@@ -148,12 +154,13 @@ def _wall_table(geo, law, wall_parts, below_outlet, node_keys, with_velocity):
         extra_node = below_outlet[int(wall_nodes["region"][-1]) - 1]
         if extra_node is not None:
             wall_nodes = {k: np.append(v, extra_node[k]) for k, v in wall_nodes.items()}
-    sigma_n, tau = wall_tractions(wall_nodes["p"], wall_nodes["psi"], geo.wall_outward_normal, law.phi)
-    s_wall = np.hypot(wall_nodes["x"] - geo.x_top, wall_nodes["y"] - 0.5 * geo.top_width)
+    container = geo.container
+    angles = container.row_angles(wall_nodes["x"])
+    sigma_n, tau = wall_tractions(wall_nodes["p"], wall_nodes["psi"], angles + 0.5 * math.pi, law.phi)
+    s_wall = container.arc_length(wall_nodes["x"], wall_nodes["y"])
     wall_table = {"x": wall_nodes["x"], "y": wall_nodes["y"], "s": s_wall, "sigma_n": sigma_n, "tau": tau}
     if with_velocity:  # slip velocity, positive down the wall
-        theta_w = geo.theta_w_rad
-        wall_table["u_t"] = -(wall_nodes["u"] * math.cos(theta_w) + wall_nodes["v"] * math.sin(theta_w))
+        wall_table["u_t"] = -(wall_nodes["u"] * np.cos(angles) + wall_nodes["v"] * np.sin(angles))
     wall_table["region"] = wall_nodes["region"]
     return _cut_at_outlet(wall_table, x_out)
 
@@ -182,37 +189,35 @@ def _field(nodes, x_out, with_velocity):
 def _discontinuities(solution, line_arrays, field, law, with_velocity):
     """The summary's entry of every line, with its arrays added to ``field`` (``disc{k}_...``)."""
     discontinuities = []
-    for k, (info, arrays) in enumerate(zip(solution.get("lines", []), line_arrays), start=1):
-        line = info["line"]
+    for k, (info, arrays) in enumerate(zip(solution.lines, line_arrays), start=1):
+        line = info.boundary
         for key in ("x", "y", "eta", "p_plus", "psi_plus", "p_minus", "psi_minus"):
             values = arrays[key]
             if key.startswith("psi"):
                 values = np.mod(values, math.pi)
             field[f"disc{k}_{key}"] = values
-        margins = _line_type_margins(arrays, law.phi, solution["regions"][k - 1]["orientation"],
-                                     solution["regions"][k]["orientation"])
+        margins = _line_type_margins(arrays, law.phi, solution.regions[k - 1].orientation,
+                                     solution.regions[k].orientation)
         velocity_items = {}
         if with_velocity:
             for key in ("u_plus", "v_plus", "u_minus", "v_minus"):
-                field[f"disc{k}_{key}"] = np.asarray(info[key], dtype=float)
-            velocity_items = _line_velocity_summary(arrays, info, law.phi)
+                field[f"disc{k}_{key}"] = np.asarray(getattr(info.velocity, key), dtype=float)
+            velocity_items = _line_velocity_summary(arrays, info.velocity, law.phi)
         discontinuities.append({
             "k": k,
             "family": line.family,
-            "start": [float(arrays["x"][0]), float(arrays["y"][0])] if k > 1 else list(info["vertex"]),
+            "start": [float(info.vertex[0]), float(info.vertex[1])],
             "end": [float(arrays["x"][-1]), float(arrays["y"][-1])],
-            "start_on": info["start_on"],
+            "start_on": info.start_on,
             "end_on": line.end_on or "outlet",
             "nodes": int(arrays["x"].size),
             "min_type_margin_deg": float(np.degrees(np.min(margins))),
             **velocity_items,
         })
-        if "seed_refinement" in info:  # the region below was marched on a finer seed (_refine_after)
-            discontinuities[-1]["seed_refinement"] = info["seed_refinement"]
-        if "weak_jump" in info:  # a weak jump taken as the characteristic (_weak_vertex_region)
-            discontinuities[-1]["weak_jump_deg"] = math.degrees(info["weak_jump"])
-    for item, info in zip(discontinuities, solution.get("lines", [])):
-        item["start"] = [float(info["vertex"][0]), float(info["vertex"][1])]
+        if info.seed_refinement > 1:  # the region below was marched on a finer seed (_refine_after)
+            discontinuities[-1]["seed_refinement"] = info.seed_refinement
+        if info.weak_jump is not None:  # a weak jump taken as the characteristic (_weak_vertex_region)
+            discontinuities[-1]["weak_jump_deg"] = math.degrees(info.weak_jump)
     return discontinuities
 
 
@@ -223,32 +228,51 @@ def _summary(problem, solution, nodes, wall, discontinuities):
     summary = {
         "granflow_version": __version__,
         "status": 0,
-        "message": f"solved the {problem.top}-top {geo.kind} hopper ({problem.state})",
+        "message": f"solved the {problem.top}-top {geo.kind} {'silo' if geo.has_bin else 'hopper'} ({problem.state})",
         "inputs": problem.inputs(),
         "nodes": int(nodes["x"].size),
-        "regions": len(solution["regions"]),
-        "generations": [info["net"].generations for info in solution["regions"]],
-        "x_top": geo.x_top,
+        "regions": len(solution.regions),
+        "generations": [info.net.generations for info in solution.regions],
+        "x_top": geo.x_material_top,
         "x_outlet": geo.x_outlet,
-        "wall_psi_deg": math.degrees(solution["wall_psi"]),
+        "wall_psi_deg": math.degrees(solution.wall_psi),
         "discontinuities": discontinuities,
         "wall_sigma_n_max": float(np.max(wall["sigma_n"])),
         "wall_sigma_n_mean": float(_mean_over_wall(wall)),
         "wall_force_normal": forces[0],
         "wall_force_shear": forces[1],
-        "runtime_s": solution["runtime_s"],
-        "compile_s": solution["compile_s"],
+        "runtime_s": solution.runtime_s,
+        "compile_s": solution.compile_s,
+        "bin": _bin_entry(problem, solution.transition),
+        "transition": solution.transition,
     }
-    if "radial" in solution:
-        field_ref = solution["radial"]
+    if solution.radial is not None:
+        field_ref = solution.radial
         summary["radial_field"] = {
             "s_axis": field_ref.s_axis,
             "s_wall": field_ref.s_wall,
             "psi_wall_deg": math.degrees(field_ref.psi_wall),
             "wall_stress_ratio": field_ref.wall_stress_ratio,
-            "arc_radius": solution["radius"],
+            "arc_radius": solution.radius,
         }
     return summary
+
+
+def _bin_entry(problem, transition):
+    """The summary's ``bin`` (``None`` without one): its height, Janssen's asymptotic wall normal
+    stress (``rho g A / (U tan phi_w)``, exact by global balance where the field stops depending on
+    depth: ``A/U = b`` for a plane bin, ``D/4`` for a cylinder) and the wall normal stress of the bin
+    just above the transition."""
+    geo = problem.geometry
+    if not geo.has_bin:
+        return None
+    area_per_perimeter = 0.25 * geo.top_width if geo.conical else 0.5 * geo.top_width
+    mu = math.tan(min(geo.phi_w_rad, problem.material.phi_rad))
+    return {
+        "height": geo.bin_height,
+        "janssen_sigma_n": problem.material.unit_weight * area_per_perimeter / mu if mu > 0.0 else None,
+        "wall_sigma_n_at_transition": transition["sigma_n_above"],
+    }
 
 
 def _add_section_integrals(result, summary, x_out, with_velocity):
@@ -274,7 +298,7 @@ def _first_wall_node_below(info, flat, boundary, x_out, region, keys):
         return None
     i = below[np.argmax(flat["x"][below])]
     values = {"x": flat["x"][i], "y": flat["y"][i], "p": flat["p"][i], "psi": flat["psi"][i], "region": region}
-    values.update({k: info[k][i] for k in ("u", "v") if k in keys})
+    values.update({k: getattr(info.velocity, k)[i] for k in ("u", "v") if k in keys})
     return values
 
 
@@ -316,8 +340,9 @@ def _wall_teeth(problem: HopperProblem, wall: dict, field=None) -> list:
     r = np.hypot(wall["x"], wall["y"])
     reference = problem.material.unit_weight * r * field.wall_stress_ratio
     teeth = []
+    in_hopper = wall["x"] <= geo.x_top  # (a silo's bin has no radial field)
     for region in np.unique(wall["region"]):
-        sel = np.flatnonzero(wall["region"] == region)
+        sel = np.flatnonzero((wall["region"] == region) & in_hopper)
         if sel.size < 2:
             continue
         ratio = wall["sigma_n"][sel] / reference[sel]
@@ -333,7 +358,7 @@ def _wall_teeth(problem: HopperProblem, wall: dict, field=None) -> list:
     return teeth
 
 
-def _line_velocity_summary(arrays, info, phi):
+def _line_velocity_summary(arrays, velocity, phi):
     """Velocity discontinuity of a line: tangential jump, slip power and mobilised friction.
 
     With ``n`` the line normal and ``t = (-sin eta, cos eta)``, the tangential jump is
@@ -343,13 +368,13 @@ def _line_velocity_summary(arrays, info, phi):
     """
     eta = arrays["eta"]
     tx, ty = -np.sin(eta), np.cos(eta)
-    du = np.asarray(info["u_minus"]) - np.asarray(info["u_plus"])
-    dv = np.asarray(info["v_minus"]) - np.asarray(info["v_plus"])
+    du = np.asarray(velocity.u_minus) - np.asarray(velocity.u_plus)
+    dv = np.asarray(velocity.v_minus) - np.asarray(velocity.v_plus)
     jump = du * tx + dv * ty
     from ..physics import traction
 
     s_nn, s_nt = traction(arrays["p_plus"], arrays["psi_plus"], eta, phi)
-    a_minus_b = -jump if info["normal_into_minus"] else jump  # (U_A - U_B) . t
+    a_minus_b = -jump if velocity.normal_into_minus else jump  # (U_A - U_B) . t
     power = -s_nt * a_minus_b
     return {
         "velocity_jump_max": float(np.max(np.abs(jump))),

@@ -1,4 +1,4 @@
-"""The march of a region below a line, and the diagnosis of a conical run whose line from the
+"""The march of a region below a line (with the check that it reaches the outlet), and the diagnosis of a conical run whose line from the
 wall cannot be continued toward the axis (docs/conical.md)."""
 
 from __future__ import annotations
@@ -7,25 +7,80 @@ import math
 
 import numpy as np
 
-from ..errors import NumericalError
-from ..net import march
+from ..errors import ConvergenceError, NumericalError
+from ..net.interpolate import TriangulatedField
+from ..net import DiscontinuityBoundary, march
 from .geometry import MAX_GENERATIONS
 
 
-def _march_line_region(law, orientation, row, left, right, hopper, name, wall_line, limit=None):
+def _march_line_region(law, orientation, row, left, right, hopper, name, wall_line, limit=None,
+                      keep_before_fold=False):
     """:func:`granflow.net.march` of a region down to the outlet; in a cone, a failure of the
     region below a line from the wall (``wall_line``) is explained by :func:`_conical_axis_failure`
-    where that applies; any other failure is marked as the physical limit ``limit`` if given."""
+    where that applies; any other failure is marked as the physical limit ``limit`` if given.
+    ``keep_before_fold``: see :func:`granflow.net.march` (for a region that no finer seed can
+    help: the Goursat region of a fully rough wall)."""
     try:
-        return march(law, orientation, row, left=left, right=right, stop_below=hopper.x_out,
-                     max_generations=MAX_GENERATIONS, name=name)
+        net = march(law, orientation, row, left=left, right=right, stop_below=hopper.x_out,
+                    max_generations=MAX_GENERATIONS, name=name, keep_before_fold=keep_before_fold)
+        _check_outlet_reached(net, left, right, hopper, name)
+        return net
     except NumericalError as exc:
         failure = _conical_axis_failure(wall_line, exc, law.phi) if law.axisymmetric and wall_line else None
         if failure is not None:
             raise failure from exc
         if limit is not None:
             raise exc.at_limit(limit)
+        folded = _folded_upstream(left, right, exc)
+        if folded is not None:
+            raise folded from exc
         raise
+
+
+def _folded_upstream(left, right, exc):
+    """The error of a line that leaves an upstream net whose march stopped at a fold below its
+    own line's end (``keep_before_fold``), or ``None``."""
+    line = left if isinstance(left, DiscontinuityBoundary) else right
+    plus = getattr(line, "plus", None)
+    folded = getattr(plus, "folded_at", None)
+    if folded is None or not isinstance(line, DiscontinuityBoundary):
+        return None
+    where, point = folded
+    error = type(exc)(f"{exc}: the net of {plus.name} ends where its characteristics cross ({where}, "
+                      f"at x={point[0]:.6g} m, y={point[1]:.6g} m), before {line.name} is complete")
+    error.where, error.point = exc.where, exc.point  # (the message already says both)
+    return error
+
+
+#: points on the outlet between a line's end and the region's other boundary that must lie in its net
+OUTLET_CHECK_POINTS = 64
+
+
+def _check_outlet_reached(net, left, right, hopper, name):
+    """Raise :class:`ConvergenceError` if the net of a region whose line ends on the outlet does
+    not reach the outlet between the line's end and the region's other boundary (wall or axis).
+
+    A line that meets the outlet goes on below it (so that the net covers the outlet level up
+    to the line); where it cannot (a line within a fraction of a degree of a characteristic,
+    whose neighbouring nodes lie within 1e-4 of a cell of it), the net beyond the characteristic
+    that arrives at the line's last node leaves a sliver above the outlet uncovered.  Found
+    here, the region is a failure of its own (marched again on a finer seed by the caller),
+    not a gap found later where the outlet's force and flux are integrated.
+    """
+    line = left if isinstance(left, DiscontinuityBoundary) else right
+    other = right if line is left else left
+    if not isinstance(line, DiscontinuityBoundary) or line.end_on != "outlet":
+        return
+    end = line.nodes[-1]
+    y_other = hopper.x_out * hopper.tan_w if getattr(other, "name", "") == "wall" else 0.0
+    ys = np.linspace(end["y"], y_other, OUTLET_CHECK_POINTS + 1)[1:-1]
+    try:
+        TriangulatedField(net, name=name).many(np.full_like(ys, hopper.x_out), ys)
+    except NumericalError as exc:
+        raise ConvergenceError(f"{line.name} cannot be continued past the outlet, and the net of {name} does not "
+                               "reach the outlet next to its end", name, exc.point) from exc
+    finally:
+        net.release()
 
 
 def _conical_axis_failure(line, cause, phi):

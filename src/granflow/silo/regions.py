@@ -8,21 +8,22 @@ import math
 import numpy as np
 
 from .. import exact
-from ..corner_net import corner_region_net
 from ..errors import (CharacteristicCurveError, ConvergenceError, CrossingCharacteristicsError, NumericalError,
                       ParameterError)
-from ..interpolate import TriangulatedField
 from ..net import CauchyData, DiscontinuityBoundary, LineBoundary, march
-from ..physics import axis_psi, corner_transition, normalise_state, vertex_jump, wall_psi, wall_tractions
+from ..net.corner import corner_region_net
+from ..net.interpolate import TriangulatedField
+from ..physics import Wall, axis_psi, corner_transition, normalise_state, vertex_jump
 from ..problem import HopperProblem
 from .diagnosis import _march_line_region
 from .geometry import MAX_GENERATIONS, _Hopper, _law
+from .solution import Line, Region, Solution, WallVertexState
 from .vertices import _refine_after, _rough_wall_region, _top_corner_fan, _vertex_seed, _weak_vertex_region
 
 #: At most this many regions (lines reflecting between wall and axis) before giving up.
 MAX_REGIONS = 400
 #: The corner region of a (nearly) fully rough wall under a free surface is traced in the exact
-#: corner field (:mod:`granflow.corner_net`) from a seed of this many times ``resolution`` intervals:
+#: corner field (:mod:`granflow.net.corner`) from a seed of this many times ``resolution`` intervals:
 #: its net is coarse in the layer at the wall, where the alpha lines crowd (without it the
 #: region's velocity, and the plus side it gives the next line, lag far behind the rest).
 TRACE_REFINE = 8
@@ -48,7 +49,7 @@ TRACE_GRAZING_DEG = 5.0
 WEAK_JUMP_DEG = 0.1
 
 
-def _solve_flat_top(problem: HopperProblem) -> dict:
+def _solve_flat_top(problem: HopperProblem) -> Solution:
     """The flat-top hopper: Rankine region below the top, then regions joined by discontinuities.
 
     Region 1 is marched from the Cauchy data of the top surface with the axis condition.  At
@@ -64,24 +65,20 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
     a fan (:func:`_top_corner_fan`) or no characteristic of the top state entering the material,
     where the wall lies in the top region's domain of determinacy (:func:`_top_state_to_wall`).
     """
-    geo = problem.geometry
     law = _law(problem)
     q0 = problem.surcharge
     if law.unit_weight == 0.0 and q0 == 0.0:
         raise ParameterError("surcharge", "a weightless run (density 0 or g 0) needs a surcharge > 0: "
                              "nothing loads the material")
+    if problem.geometry.has_bin:
+        from .bin import _solve_silo
+
+        return _solve_silo(problem, law)
     top = _FlatTop(problem, law)
     hopper, boundaries, boundary_psi, n = top.hopper, top.boundaries, top.boundary_psi, top.n
     p_top, psi_top = top.p_top, top.psi_top
-    half = 0.5 * geo.top_width
-
-    y = np.linspace(0.0, half, n + 1)
-    x = np.full_like(y, geo.x_top)
-    data = CauchyData(law, x, y, np.full_like(y, p_top), np.full_like(y, psi_top), downstream=(-1.0, 0.0),
-                      where="top surface, region 1")
-    corner = (geo.x_top, half)
-    kind, family = corner_transition(psi_top, boundary_psi["wall"], hopper.downstream("wall"),
-                                     hopper.inside(corner, "wall"), law.phi, data.orientation)
+    corner = hopper.top_corner
+    data, kind, family = top.surface()
     if kind == "fan":
         return _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n)
     if kind == "determinate" and _friction_admits(law, hopper, p_top or 1.0, psi_top):
@@ -89,47 +86,65 @@ def _solve_flat_top(problem: HopperProblem) -> dict:
     left, right = (None, boundaries["axis"]) if data.reversed else (boundaries["axis"], None)
     net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
                 stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
-    regions = [{"net": net, "left": left.name if left else "none", "right": right.name if right else "none",
-                "orientation": data.orientation}]
+    regions = [Region(net, left.name if left else "none", right.name if right else "none", data.orientation)]
     lines, wall_vertex_states = _vertex_loop(top, regions, corner, (p_top, psi_top))
-    return {"law": law, "regions": regions, "lines": lines, "wall_psi": boundary_psi["wall"],
-            "wall_vertex_states": wall_vertex_states}
+    return Solution(law, tuple(regions), tuple(lines), boundary_psi["wall"], tuple(wall_vertex_states))
 
 
 class _FlatTop:
     """What every vertex of a flat-top hopper needs: the law, the top (Rankine) state, the wall
-    and axis as boundaries with their ``psi``, the resolution and the surcharge."""
+    and axis as boundaries with their ``psi``, the resolution and the surcharge; next to the wall
+    segment ``segment`` (:class:`_Hopper`: the last, the hopper's, by default) in the state
+    ``state`` (the problem's by default)."""
 
-    def __init__(self, problem: HopperProblem, law):
-        geo = self.geo = problem.geometry
+    def __init__(self, problem: HopperProblem, law, segment=-1, state=None):
+        self.geo = problem.geometry
         self.law = law
-        hopper = self.hopper = _Hopper(problem, law)
-        state = self.state = problem.state
+        hopper = self.hopper = _Hopper(problem, law, segment)
+        state = self.state = problem.state if state is None else state
         self.q0 = problem.surcharge
         self.n = problem.resolution
         self.psi_top = psi_top = float(exact.rankine_psi(state))
-        self.p_top = float(exact.rankine_p(geo.x_top, geo.x_top, self.q0, law.phi, law.unit_weight, state))
+        x_top = hopper.top_corner[0]
+        self.p_top = float(exact.rankine_p(x_top, x_top, self.q0, law.phi, law.unit_weight, state))
+        segment = hopper.segment  # the wall's state from its segment's normal and friction
+        wall = Wall(segment.outward_normal, law.phi, segment.phi_w_rad)
         self.boundary_psi = boundary_psi = {
-            "wall": float(wall_psi(geo.wall_outward_normal, law.phi, geo.phi_w_rad, state, psi_top)),
+            "wall": float(wall.psi(state, psi_top)),
             "axis": axis_psi(state, psi_top),
         }
         self.boundaries = {name: LineBoundary(*hopper.lines[name], boundary_psi[name], name=name)
                            for name in ("axis", "wall")}
         # phi_w >= phi: a fully rough wall, itself an alpha line (the traction ratio on it is tan(phi):
         # the material shears along it)
-        self.rough = geo.phi_w_rad >= law.phi
+        self.rough = wall.rough
+
+    def surface(self):
+        """The top surface's Cauchy data (the top state, from the axis to the top corner) and the
+        corner criterion at the top corner: ``(data, kind, family)`` of
+        :func:`granflow.physics.corner_transition`."""
+        law, hopper = self.law, self.hopper
+        corner = hopper.top_corner
+        y = np.linspace(0.0, corner[1], self.n + 1)
+        x = np.full_like(y, corner[0])
+        data = CauchyData(law, x, y, np.full_like(y, self.p_top), np.full_like(y, self.psi_top),
+                          downstream=(-1.0, 0.0), where="top surface, region 1")
+        kind, family = corner_transition(self.psi_top, self.boundary_psi["wall"], hopper.downstream("wall"),
+                                         hopper.inside(corner, "wall"), law.phi, data.orientation)
+        return data, kind, family
 
 
-def _vertex_loop(top, regions, vertex, plus_state):
+def _vertex_loop(top, regions, vertex, plus_state, first="corner"):
     """The regions below the vertices, from the top corner ``vertex`` (plus state ``plus_state``,
-    the last region of ``regions`` above it) down: appended to ``regions``.
+    the last region of ``regions`` above it) down: appended to ``regions``.  ``first`` names
+    the first vertex (``corner``; ``transition`` for the joint of a silo's wall).
 
     Returns ``(lines, wall_vertex_states)``.
     """
     law, hopper, boundary_psi = top.law, top.hopper, top.boundary_psi
     lines = []
     on = "wall"
-    plus_net, plus_orientation = regions[-1]["net"], regions[-1]["orientation"]
+    plus_net, plus_orientation = regions[-1].net, regions[-1].orientation
     wall_vertex_states = []
     refine = 1  # the vertex seeds' refinement, doubled where a region's line needed it (_refine_after)
     for k in range(2, MAX_REGIONS + 2):
@@ -147,8 +162,7 @@ def _vertex_loop(top, regions, vertex, plus_state):
             if weak is not None:
                 plus_net.release()
                 regions.append(weak[0])
-                lines.append({"line": weak[1], "start_on": on, "vertex": vertex,
-                              "weak_jump": psi_b - plus_state[1]})
+                lines.append(Line(weak[1], on, vertex, weak_jump=psi_b - plus_state[1]))
                 break
         if kind == "fan":
             raise NumericalError(f"the boundary data at the vertex of {name} demand a centred fan, "
@@ -161,12 +175,8 @@ def _vertex_loop(top, regions, vertex, plus_state):
             top, k, vertex, on, plus_net, plus_orientation, plus_state, jump, refine, wall_vertex_states)
         line.plus = None  # the line is done: drop its reader of the upstream region
         plus_net.release()
-        regions.append({"net": net, "left": left.name, "right": right.name, "orientation": orientation})
-        if traced:
-            regions[-1]["traced_in_corner_field"] = True
-        lines.append({"line": line, "start_on": "corner" if k == 2 else on, "vertex": vertex})
-        if line.seed_refinement > 1:
-            lines[-1]["seed_refinement"] = line.seed_refinement
+        regions.append(Region(net, left.name, right.name, orientation, "traced" if traced else "marched"))
+        lines.append(Line(line, first if k == 2 else on, vertex, line.seed_refinement))
         if line.end_on in ("axis", "wall"):
             end = line.nodes[-1]
             vertex, on = (end["x"], end["y"]), line.end_on
@@ -191,19 +201,19 @@ def _vertex_region(top, k, vertex, on, plus_net, plus_orientation, plus_state, j
     name = f"region {k}"
     psi_b = top.boundary_psi[on]
     ratio, eta, d_line = jump
-    traced = False  # the corner region traced in its exact corner field (granflow.corner_net)
+    traced = False  # the corner region traced in its exact corner field (granflow.net.corner)
     p_minus = ratio * plus_state[0]
     if on == "wall" and top.rough and plus_state[0] > 0.0:
         # a fully rough wall: the region is a Goursat problem marched from the vertex
         net, line, orientation, left, right = _rough_wall_region(
             law, hopper, vertex, TriangulatedField(plus_net, name=f"region {k - 1}"), plus_state,
             plus_orientation, ratio, eta, d_line, psi_b, n, name, f"line {k - 1}")
-        wall_vertex_states.append({"x": vertex[0], "y": vertex[1], "region": k, "p": p_minus, "psi": psi_b})
+        wall_vertex_states.append(WallVertexState(vertex[0], vertex[1], k, p_minus, psi_b))
         return net, line, orientation, left, right, traced, refine
     corner_field = None
     if plus_state[0] == 0.0:
         # A free surface: p vanishes at the corner and the wall region is self-similar.
-        corner_field = exact.free_surface_corner(top.geo.theta_w_rad, law.phi, psi_b, state,
+        corner_field = exact.free_surface_corner(top.hopper.segment.half_angle, law.phi, psi_b, state,
                                                  math.atan2(d_line[1], d_line[0]))
         d_line = (math.cos(corner_field.theta_line), math.sin(corner_field.theta_line))
         eta = corner_field.theta_line + 0.5 * math.pi
@@ -212,8 +222,7 @@ def _vertex_region(top, k, vertex, on, plus_net, plus_orientation, plus_state, j
               and _grazing_angle(law, hopper, psi_b) < math.radians(TRACE_GRAZING_DEG))
     if on == "wall":  # the vertex state of a wall region is the wall's first point
         singular = plus_state[0] == 0.0
-        wall_vertex_states.append({"x": vertex[0], "y": vertex[1], "region": k,
-                                   "p": 0.0 if singular else p_minus, "psi": psi_b})
+        wall_vertex_states.append(WallVertexState(vertex[0], vertex[1], k, 0.0 if singular else p_minus, psi_b))
     plus = TriangulatedField(plus_net, name=f"region {k - 1}")
     ends = [(end, *hopper.lines[end]) for end in ("axis", "wall", "outlet") if end != on]
     boundary = top.boundaries[on]
@@ -268,9 +277,10 @@ def _friction_admits(law, hopper, p, psi):
     The wall's friction on the material must act up the wall and be at most
     ``sigma_n tan(phi_w)`` (``phi_w`` replaced by ``phi`` on a fully rough wall), to round-off.
     """
-    geo = hopper.geo
-    sigma_n, tau = wall_tractions(p, psi, geo.wall_outward_normal, law.phi)
-    mu = math.tan(min(geo.phi_w_rad, law.phi))
+    segment = hopper.segment
+    wall = Wall(segment.outward_normal, law.phi, segment.phi_w_rad)
+    sigma_n, tau = wall.tractions(p, psi)
+    mu = math.tan(wall.friction)
     return bool(sigma_n > 0.0 and -1e-12 * sigma_n <= tau <= (mu + 1e-12) * sigma_n)
 
 
@@ -294,18 +304,16 @@ def _top_state_to_wall(law, hopper, data, boundaries, psi_top, n):
     left, right = (None, boundaries["axis"]) if data.reversed else (boundaries["axis"], None)
     net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
                 stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
-    geo = hopper.geo
-    corner = (geo.x_top, 0.5 * geo.top_width)
-    length = (geo.x_top - hopper.x_out) / math.cos(geo.theta_w_rad)
+    corner = hopper.top_corner
+    length = math.hypot(corner[0] - hopper.x_out, corner[1] - hopper.container.outlet_corner[1])
     s = np.linspace(0.0, length, max(2, math.ceil(length * n / corner[1])) + 1)
     wx, wy = corner[0] + s * hopper.wall_down[0], corner[1] + s * hopper.wall_down[1]
     wp, wpsi = TriangulatedField(net, name="region 1").many(wx, wy)
     names = ("wall", "axis") if data.reversed else ("axis", "wall")
-    return {"law": law,
-            "regions": [{"net": net, "left": names[0] if left else "none", "right": names[1] if right else "none",
-                         "orientation": data.orientation, "top_state_to_wall": True}],
-            "lines": [], "wall_psi": psi_top, "wall_vertex_states": [],
-            "wall_points": {"x": wx, "y": wy, "p": wp, "psi": wpsi, "region": np.ones(wx.size, dtype=np.int64)}}
+    region = Region(net, names[0] if left else "none", names[1] if right else "none", data.orientation,
+                    "top_state_to_wall")
+    return Solution(law, (region,), wall_psi=psi_top,
+                    wall_points={"x": wx, "y": wy, "p": wp, "psi": wpsi, "region": np.ones(wx.size, dtype=np.int64)})
 
 
 def _grazing_angle(law, hopper, psi_w):

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -19,6 +20,7 @@ from ..results import HopperResult
 from .assemble import _assemble
 from .geometry import MAX_GENERATIONS, _law
 from .regions import _solve_flat_top
+from .solution import Region, Solution
 from .velocity_stage import _solve_velocity
 
 
@@ -53,15 +55,14 @@ def solve_hopper(problem: HopperProblem | None = None, **inputs) -> HopperResult
     with _kernel_compile_timer() as compiling:
         if problem.top == "radial":
             solution = _solve_radial_top(problem)
-        elif problem.top == "flat":
+        elif problem.top in ("flat", "deep"):  # (the deep top: a silo's, solved as its flat top is)
             solution = _solve_flat_top(problem)
         else:  # pragma: no cover - HopperProblem validates `top`
             raise ParameterError("top", f"unknown top {problem.top!r}")
         if problem.passive:
-            _solve_velocity(problem, solution)
+            solution = _solve_velocity(problem, solution)
     compile_s = compiling.duration if compiling.done else 0.0
-    solution["compile_s"] = compile_s
-    solution["runtime_s"] = time.perf_counter() - start - compile_s
+    solution = replace(solution, compile_s=compile_s, runtime_s=time.perf_counter() - start - compile_s)
     return _assemble(problem, solution)
 
 
@@ -75,7 +76,7 @@ def _kernel_compile_timer():
     return event.install_listener("numba:compile", event.TimingListener())
 
 
-def _solve_radial_top(problem: HopperProblem) -> dict:
+def _solve_radial_top(problem: HopperProblem) -> Solution:
     """The verification problem: the Jenike radial field as Cauchy data on the arc r = R."""
     mat, geo = problem.material, problem.geometry
     if not problem.passive:
@@ -87,7 +88,7 @@ def _solve_radial_top(problem: HopperProblem) -> dict:
     theta_w = geo.theta_w_rad
     field = exact.radial_field(theta_w, mat.phi_rad, geo.phi_w_rad, geometry=geo.kind)
     radius = 0.5 * geo.top_width / math.sin(theta_w)
-    theta = np.linspace(0.0, theta_w, problem.resolution + 1)
+    theta = _arc_angles(field, law.eps, problem.resolution)
     s, psi = field.s(theta), field.psi(theta)
     x, y = radius * np.cos(theta), radius * np.sin(theta)
     x[-1], y[-1] = geo.x_top, 0.5 * geo.top_width  # the top corner, exactly on the wall
@@ -107,10 +108,43 @@ def _solve_radial_top(problem: HopperProblem) -> dict:
 
     net = march(law, data.orientation, data.row(True, True), left=left, right=right,
                 stop_below=x_out, max_generations=MAX_GENERATIONS, name="region 1")
-    return {
-        "law": law,
-        "regions": [{"net": net, "left": left.name, "right": right.name, "top_corner_on_wall": True}],
-        "wall_psi": psi_w,
-        "radial": field,
-        "radius": radius,
-    }
+    return Solution(law, (Region(net, left.name, right.name, data.orientation, "radial"),), wall_psi=psi_w,
+                    radial=field, radius=radius)
+
+
+
+#: Samples of ``theta`` on which the density of the arc's points is integrated (the radial field's
+#: ``psi`` is smooth; the points are then placed by linear interpolation of the cumulative density).
+_ARC_SAMPLES = 2001
+
+
+def _arc_angles(field, eps, intervals):
+    """The angles ``0 = theta_0 < ... < theta_n = theta_w`` of the radial top's data points.
+
+    In the radial field every characteristic is self-similar, ``r = c f(theta)`` (Jenike 1961:
+    ``psi`` depends on ``theta`` alone), so a line of either family is labelled by ``ln c`` and
+    ``d ln c / d theta = tan(gamma)`` on the arc, ``gamma`` the angle between the arc and the
+    characteristic (``pi/2 - |psi -+ eps - theta|``).  An arc interval ``d theta`` sends into the
+    net one line of each family, ``tan(gamma) d theta`` apart in ``ln c``; the reflections at the
+    axis and the wall keep these labels, so the spacing of the lines on the arc is the spacing
+    of the net at every depth.  The points are placed so that the family crossing the arc more
+    steeply (the larger ``tan(gamma)``, whose lines are the sparser) leaves it evenly spaced:
+    ``d theta`` proportional to ``1 / max(tan(gamma_alpha), tan(gamma_beta))``.  Near the wall
+    that is the alpha family, ``tan(gamma)`` about 3 times its value on the axis when the wall
+    friction nears the radial top's limit (where the beta lines leaving the last intervals
+    graze the arc, ``gamma_beta -> 0``): the points are denser there, the coarsest cells of the
+    net, next to the wall, finer, and the error that crossed the narrowest gap of the beta
+    bundle from those intervals (the fold of docs/solvable_domain.md) smaller.  Far from the
+    limit the density is nearly uniform (uniform at ``phi_w = 0``).
+    """
+    theta = np.linspace(0.0, field.theta_w, _ARC_SAMPLES)
+    delta = field.psi(theta) - theta  # psi - theta: the major principal direction from the ray
+    # tan(gamma) = |cot(angle from the ray)| for each family (directions psi - eps, psi + eps),
+    # finite where a characteristic is radial (a fully rough wall: the arc is then characteristic
+    # at the wall, which CauchyData reports)
+    density = np.maximum(*(np.abs(np.cos(a)) / np.maximum(np.abs(np.sin(a)), 1e-12)
+                           for a in (delta - eps, delta + eps)))
+    cumulative = np.concatenate(([0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(theta))))
+    angles = np.interp(np.linspace(0.0, cumulative[-1], intervals + 1), cumulative, theta)
+    angles[0], angles[-1] = 0.0, field.theta_w
+    return angles

@@ -10,9 +10,10 @@ import numpy as np
 
 from ..errors import CrossingCharacteristicsError, NumericalError
 from ..net import CauchyData, CharacteristicBoundary, DiscontinuityBoundary, Row, march
-from ..physics import downstream_direction, nearest_uniform_jump, ray_line_parameter, reduce_eta
+from ..physics import downstream_direction, is_fully_rough, nearest_uniform_jump, ray_line_parameter, reduce_eta
 from .diagnosis import _march_line_region
 from .geometry import MAX_GENERATIONS
+from .solution import Region, Solution
 
 #: A region with a vertex is started on a short seed segment this far from the vertex, relative
 #: to the local half-width (the state there is the vertex's, up to relative errors of this size).
@@ -52,7 +53,8 @@ def _seed(law, hopper, vertex, on, p_minus, psi_b, d_line, orientation, q0, n, n
     # relative size near the corner is the distance over the corner's radius: 1e-3 at the seed.
     # Closer seeds lose the precision the line nodes need next to the singular corner.)
     r0 = (CORNER_SEED_DISTANCE if corner_field is not None else SEED_DISTANCE / closer) * width
-    top_corner = on == "wall" and vertex[0] == hopper.geo.x_top
+    # (the top corner under the top surface: a joint of the wall is an ordinary vertex)
+    top_corner = on == "wall" and hopper.index == 0 and vertex[0] == hopper.top_corner[0]
     if corner_field is None and top_corner and law.unit_weight > 0.0:
         # the surcharge dominates gravity only within q0/(rho g) of the corner
         r0 = min(r0, 1e-4 * q0 / law.unit_weight)
@@ -187,7 +189,7 @@ def _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n):
     When the corner criterion (:func:`granflow.physics.corner_transition`) demands a fan at the
     top corner, the top surface's Cauchy data are marched with a centred fan at their corner end:
     the fan's nodes (all at the corner, ``psi`` from the top state to the wall state, ``p`` from
-    the degenerate relation of the other family, :func:`granflow.unitprocess.fan_nodes`) enter
+    the degenerate relation of the other family, :func:`granflow.net.unitprocess.fan_nodes`) enter
     the net one a generation as the corner-side boundary, their rays leave the corner into the
     material, and the wall takes over after the last one (as in the Prandtl and Lancellotta fans
     of :mod:`granflow.cases`).  The fan's rays carry the top state's Riemann invariant to the wall
@@ -195,7 +197,7 @@ def _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n):
     starts at the corner, so this net reaches the outlet.
     """
     from ..net import ChainBoundary, PrescribedBoundary
-    from ..unitprocess import fan_nodes
+    from ..net.unitprocess import fan_nodes
 
     psi_w = boundary_psi["wall"]
     # corner-side end of the data row: the corner (the row runs from the corner when reversed)
@@ -216,7 +218,7 @@ def _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n):
         net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
                     stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
     except NumericalError as exc:
-        rough = hopper.geo.phi_w_rad >= law.phi
+        rough = is_fully_rough(law.phi, hopper.segment.phi_w_rad)
         if not (law.axisymmetric and rough and "wall" in (exc.where or "")):
             raise
         # A fully rough filling cone: the wall is the envelope of the alpha lines leaving it, and in
@@ -233,10 +235,9 @@ def _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n):
     side = 1 if data.reversed else 2
     net.kind[(flat["kind"] == side) & (flat["m"] >= 1) & (flat["m"] < count)] = 0
     names = ("wall", "axis") if data.reversed else ("axis", "wall")
-    return {"law": law,
-            "regions": [{"net": net, "left": names[0], "right": names[1], "orientation": data.orientation,
-                         "top_corner_fan": {"rays": count, "psi_from": psi0, "psi_to": psi_w}}],
-            "lines": [], "wall_psi": psi_w, "wall_vertex_states": []}
+    region = Region(net, names[0], names[1], data.orientation, "top_corner_fan",
+                    fan={"rays": count, "psi_from": psi0, "psi_to": psi_w})
+    return Solution(law, (region,), wall_psi=psi_w)
 
 
 def _rough_wall_region(law, hopper, vertex, plus, plus_state, plus_orientation, ratio, eta, d_line, psi_w,
@@ -296,7 +297,7 @@ def _rough_wall_region(law, hopper, vertex, plus, plus_state, plus_orientation, 
               np.zeros(1, dtype=np.int8), True, True)
     wall = CharacteristicBoundary(vertex, psi_w, step, end_below=end_below, name="wall")
     line = DiscontinuityBoundary(plus, first, ends, plus_orientation, name=line_name, through=("outlet",))
-    net = _march_line_region(law, orientation, row, line, wall, hopper, name, line)
+    net = _march_line_region(law, orientation, row, line, wall, hopper, name, line, keep_before_fold=True)
     return net, line, orientation, line, wall
 
 
@@ -316,17 +317,17 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     with the resolution; the traction mismatch at the vertex node is of the order of the jump
     squared.)
 
-    Returns ``(region, line)``: the region's dict and the characteristic as a line (a
+    Returns ``(region, line)``: the :class:`~granflow.silo.solution.Region` and the characteristic as a line (a
     :class:`~granflow.net.DiscontinuityBoundary` whose nodes after the vertex have equal states
     on both sides), or None if the upstream net does not end on a characteristic from the
     vertex or the region's net folds (then the line is built as usual).
     """
     from ..net import ChainBoundary, PrescribedBoundary
 
-    side = "right" if plus_info["right"].startswith("line") else "left"
-    if not plus_info[side].startswith("line"):
+    side = plus_info.line_side
+    if side is None:
         return None
-    other = plus_info["left" if side == "right" else "right"]
+    other = plus_info.left if side == "right" else plus_info.right
     end = -1 if side == "right" else 0
     rows = plus_net.rows
     tol = 1e-9 * hopper.half_width(vertex, "axis")
@@ -366,8 +367,8 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     # prescribed (resampled) ones, m = 1 .. len(ex); the boundary nodes after them are its own
     flat = net.flat()
     net.kind[(flat["kind"] == (1 if side == "right" else 2)) & (flat["m"] >= 1) & (flat["m"] <= len(ex))] = 0
-    region = {"net": net, "left": other if side == "right" else "axis", "right": "axis" if side == "right" else other,
-              "orientation": plus_net.orientation}
+    region = Region(net, other if side == "right" else "axis", "axis" if side == "right" else other,
+                    plus_net.orientation)
     line = _weak_line(law, vertex, plus_state, psi_b, p_vertex, (ex, ey, ep, epsi), side, plus_net.orientation, name)
     line.end_on = other if on_other else None
     return region, line

@@ -1,0 +1,93 @@
+"""One run: solve a hopper problem and write its results folder.
+
+* :func:`save` writes the results folder of a :class:`~granflow.results.HopperResult`
+  (``granflow.save``): ``wall.csv``, ``field.npz``, the ParaView files (:mod:`granflow.export`),
+  the figures (:mod:`granflow.plotting`), ``report.html`` (:mod:`granflow.report`) and
+  ``summary.json`` last, all in a staging folder that replaces the target whole
+  (:func:`granflow.outdir.staged`).
+* :func:`run_case` is the single-run path: solve, then save.  ``granflow hopper`` calls it, and
+  so does every case of a sweep (:func:`granflow.sweep.case_row`).
+
+The layer: above the result type (:mod:`granflow.results`) and its presentation, which it
+calls; below the interface (:mod:`granflow.cli`, :mod:`granflow.sweep`), which calls it.  The
+solver is imported when a case is run, so that ``granflow.save`` does not load it.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from . import export, plotting, report
+from .errors import NumericalError
+from .outdir import staged
+from .results import WALL_COLUMNS, check_keep
+
+
+def save(result, path, figures=True, keep="all") -> Path:
+    """Write the results folder ``path`` of ``result`` atomically, replacing an existing one whole.
+
+    Only a missing or empty folder or a granflow results folder is replaced; anything else
+    is a ``ParameterError`` of ``out`` (:mod:`granflow.outdir` has the rules, the atomic
+    exchange and the clean-up of what killed runs left).
+
+    ``figures=False`` skips the PNG figures (:mod:`granflow.plotting`); ``report.html`` is
+    then written with the tables only.  ``keep`` (:data:`granflow.results.KEEP`) says which
+    files are written at all: ``"all"`` the whole folder, ``"tables"`` only ``summary.json`` and
+    ``wall.csv``, ``"summary"`` only ``summary.json`` (a sweep's lean case folders; the
+    others are not written, rather than written and deleted).  Returns the folder's ``Path``.
+    """
+    check_keep(keep)
+    with staged(path) as staging:
+        if keep != "summary":
+            _write_csv(staging / "wall.csv", result.wall, [c for c in WALL_COLUMNS if c in result.wall])
+        if keep == "all":
+            _write_fields(result, staging, figures)
+        with open(staging / "summary.json", "w", encoding="utf-8") as fh:
+            json.dump(result.summary, fh, indent=2, allow_nan=False)
+            fh.write("\n")
+    return Path(path)
+
+
+def run_case(problem, out, figures=True, keep="all"):
+    """Solve ``problem`` (a :class:`~granflow.problem.HopperProblem`) and write its results folder
+    ``out`` (keeping ``keep``, :func:`save`); the :class:`~granflow.results.HopperResult`.
+
+    What ``granflow hopper`` does after checking its inputs and its folder, and what each case of
+    a sweep does; a failure raises (a sweep turns it into the case's row).
+    """
+    from .silo import solve_hopper
+
+    result = solve_hopper(problem)
+    save(result, out, figures=figures, keep=keep)
+    return result
+
+
+def _write_fields(result, staging, figures):
+    """``field.npz``, the ParaView files, the figures (if ``figures``) and ``report.html``."""
+    # uncompressed: float fields shrink by a third at most, and compression costs 30 times the write
+    np.savez(staging / "field.npz", **result.field)
+    mesh = export.net_mesh(result)  # once, for field.vtu and the figures
+    export.write_vtu(result, staging, mesh=mesh)
+    names = plotting.save_figures(result, staging, mesh=mesh) if figures else []
+    report.write_report(result.summary, staging, names)
+
+
+def _write_csv(path, columns, names):
+    for name in names:
+        if not np.all(np.isfinite(np.asarray(columns[name], dtype=float))):
+            raise NumericalError(f"non-finite value in column {name!r} of {path.name}")
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(names)
+        for row in zip(*(columns[n] for n in names)):
+            writer.writerow([_fmt(v) for v in row])
+
+
+def _fmt(value):
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    return repr(float(value))

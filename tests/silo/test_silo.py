@@ -1,0 +1,226 @@
+"""The whole silo: a bin of vertical walls above the hopper (granflow.silo.bin).
+
+The filling silo (active in bin and hopper, flat top): the bin's top corner is expansive (a
+centred alpha fan, no discontinuity in the bin), the transition starts a discontinuity into the
+hopper, and the hopper's pattern of lines follows.  Checked against exact values (Lancellotta's
+active coefficient of the weightless bin, Janssen's asymptote of the deep bin) and the invariants
+of every run (traction continuity, wall friction on both segments, vertical balance).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import granflow
+from granflow import checks, exact
+from granflow.errors import ParameterError
+
+FILLING_SILO = {"state": "filling", "bin_height": 2.0}
+
+
+def _bin_rows(result):
+    """The wall rows of the bin (region 1, above the transition, below the top corner)."""
+    w = result.wall
+    x_joint = result.summary["transition"]["x"]
+    return (w["region"] == 1) & (w["x"] >= x_joint) & (w["x"] < result.summary["x_top"])
+
+
+def test_weightless_active_bin_gives_lancellotta_ka_at_second_order():
+    """Under a surcharge q the weightless active bin is the Rankine state, a centred alpha fan at
+    the top corner and a uniform zone at the wall: sigma_n = Ka q with Lancellotta's active
+    coefficient of a rough vertical wall (0.3018 at phi 30, phi_w 11.5)."""
+    ka = exact.lancellotta_ka(math.radians(30.0), math.radians(11.5))
+    assert ka == pytest.approx(0.30182, abs=1e-5)
+    errors = []
+    for n in (12, 24):
+        result = granflow.solve_hopper(**FILLING_SILO, density=0.0, surcharge=1000.0, resolution=n)
+        sigma = result.wall["sigma_n"][_bin_rows(result)]
+        assert sigma.size >= n
+        errors.append(float(np.max(np.abs(sigma / (ka * 1000.0) - 1.0))))
+    assert errors[1] < 5e-6 and errors[0] / errors[1] > 2.5, errors
+
+
+def test_deep_active_bin_tends_to_janssen_s_asymptote():
+    """30 half-widths deep, phi 30, phi_w 25: the wall carries the weight, so sigma_n tends to
+    rho g b / tan(phi_w) (exact by global balance); the bottom fifth lies within 3 %."""
+    result = granflow.solve_hopper(state="filling", bin_height=30.0, phi=30.0, phi_w=25.0, resolution=12)
+    janssen = 1500.0 * 9.81 * 1.0 / math.tan(math.radians(25.0))
+    assert result.summary["bin"]["janssen_sigma_n"] == pytest.approx(janssen, rel=1e-12)
+    w = result.wall
+    bottom = _bin_rows(result) & (w["x"] <= result.summary["transition"]["x"] + 6.0)
+    assert np.max(np.abs(w["sigma_n"][bottom] / janssen - 1.0)) < 0.03
+    top = _bin_rows(result) & (w["x"] >= result.summary["x_top"] - 6.0)
+    assert np.max(w["sigma_n"][top]) < 0.8 * janssen  # the approach, not the asymptote everywhere
+
+
+@pytest.fixture(scope="module")
+def filling_silo():
+    return {n: granflow.solve_hopper(**FILLING_SILO, resolution=n) for n in (12, 24)}
+
+
+def test_the_filling_silo_s_structure_and_wall_table(filling_silo):
+    result = filling_silo[24]
+    s = result.summary
+    assert s["message"] == "solved the flat-top wedge silo (filling)"
+    assert s["x_top"] == pytest.approx(result.inputs["bin_height"] + s["transition"]["x"])
+    lines = s["discontinuities"]
+    assert lines[0]["start_on"] == "transition" and lines[0]["end_on"] == "axis"
+    assert result.solution.regions[0].structure == "top_corner_fan"  # no line in the active bin
+    w = result.wall
+    # the table runs from the top of the bin (s = 0) down the bin and the hopper to the outlet
+    assert w["s"][0] == 0.0 and w["x"][0] == pytest.approx(s["x_top"]) and np.all(np.diff(w["s"]) >= 0.0)
+    assert w["x"][-1] == pytest.approx(s["x_outlet"])
+    joint = np.flatnonzero(w["x"] == s["transition"]["x"])
+    assert list(w["region"][joint[:2]]) == [1, 2]  # two rows at the transition: bin, then hopper
+    assert w["s"][joint[0]] == pytest.approx(result.inputs["bin_height"])
+    assert w["sigma_n"][joint[0]] == pytest.approx(s["transition"]["sigma_n_above"], rel=1e-12)
+    assert w["sigma_n"][joint[1]] == pytest.approx(s["transition"]["sigma_n_below"], rel=1e-12)
+    assert s["transition"]["ratio"] > 1.0 and s["transition"]["structure"] == "discontinuity"
+    assert s["transition"]["k"] == 1
+    assert s["bin"]["wall_sigma_n_at_transition"] == s["transition"]["sigma_n_above"]
+
+
+def test_the_filling_silo_s_invariants_and_balance_converge(filling_silo):
+    residuals = {}
+    for n, result in filling_silo.items():
+        ratio = checks.wall_friction_ratio(result)
+        assert np.max(np.abs(ratio - math.tan(math.radians(11.5)))) < 1e-10  # both segments
+        for k in range(1, len(result.summary["discontinuities"]) + 1):
+            assert max(checks.traction_jumps(result, k)) < 1e-9
+        x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
+        residuals[n] = max(abs(checks.vertical_balance(result, x_out + f * (x_top - x_out)))
+                           for f in (0.9, 0.6, 0.4, 0.2, 0.05))
+    assert residuals[24] < 3e-5 and residuals[12] / residuals[24] > 2.5, residuals
+
+
+def test_a_bin_input_without_effect_is_refused():
+    with pytest.raises(ParameterError, match="bin_state"):
+        granflow.solve_hopper(bin_state="passive")  # no bin
+    with pytest.raises(ParameterError, match="bin_state"):
+        granflow.solve_hopper(state="filling", bin_height=2.0, bin_state="passive")
+    with pytest.raises(ParameterError, match="top"):
+        granflow.solve_hopper(top="deep")  # no bin
+    with pytest.raises(ParameterError, match="top"):
+        granflow.solve_hopper(top="radial", bin_height=2.0)
+    with pytest.raises(ParameterError, match="bin_height"):
+        granflow.solve_hopper(bin_height=-1.0)
+
+
+def _deep_errors(state, resolutions=(12, 24), **kw):
+    """Largest error of p in the bin (region 1 above the transition's neighbourhood) against the
+    exact depth-invariant field, relative to its wall normal stress, per resolution; and the runs."""
+    errors, runs = [], []
+    field = exact.deep_bin_field(math.radians(30.0), math.radians(11.5), 1.0, 1500.0 * 9.81,
+                                 "passive" if state == "discharge" else "active")
+    for n in resolutions:
+        result = granflow.solve_hopper(top="deep", state=state, bin_height=2.0, resolution=n, **kw)
+        f = result.field
+        sel = (f["region"] == 1) & (f["x"] > result.summary["transition"]["x"] + 0.2)
+        errors.append(float(np.max(np.abs(f["p"][sel] - field.p(f["y"][sel]))) / field.wall_normal_stress))
+        runs.append(result)
+    return errors, runs
+
+
+@pytest.mark.parametrize("state", ["discharge", "filling"])
+def test_the_deep_top_reproduces_the_exact_bin_field_at_second_order(state):
+    """``--top deep``: the exact depth-invariant field as Cauchy data on the top of the bin; the
+    bin's net below reproduces it, the error falling by about 4 per doubling."""
+    extra = {"bin_state": "passive"} if state == "discharge" else {}
+    errors, runs = _deep_errors(state, **extra)
+    assert errors[1] < 1e-5 and errors[0] / errors[1] > 3.5, errors
+    assert runs[1].summary["message"] == f"solved the deep-top wedge silo ({state})"
+    # the wall table starts at the top corner with the field's wall stress, rho g b / tan(phi_w)
+    w = runs[1].wall
+    assert w["s"][0] == 0.0
+    assert w["sigma_n"][0] == pytest.approx(runs[1].summary["bin"]["janssen_sigma_n"], rel=1e-6)
+
+
+def test_the_deep_passive_bin_descends_as_a_rigid_plug_with_constant_flux():
+    """In the depth-invariant field psi does not vary with depth, so uniform descent satisfies
+    both double-shearing equations: the bin moves as a plug; through every section of the silo
+    the same flux (the inlet's 0.1 m/s over the 2 m width)."""
+    errors, runs = _deep_errors("discharge", resolutions=(12, 24), bin_state="passive")
+    deviations = []
+    for result in runs:
+        f = result.field
+        sel = (f["region"] == 1) & (f["x"] > result.summary["transition"]["x"] + 0.2)
+        deviations.append(max(np.max(np.abs(f["u"][sel] + 0.1)), np.max(np.abs(f["v"][sel]))))
+        s = result.summary
+        for t in (0.95, 0.6, 0.3, 0.05):
+            x = s["x_outlet"] + t * (s["x_top"] - s["x_outlet"])
+            assert checks.section_flux(result, x) == pytest.approx(0.2, rel=3e-4)
+    assert deviations[1] < 2e-6 and deviations[0] / deviations[1] > 3.0, deviations
+
+
+def test_the_passive_silo_s_transition_and_lines():
+    """The passive silo under the deep top: a discontinuity from the transition, then the
+    hopper's zigzag of lines; the wall stress falls across the transition (ratio < 1)."""
+    _, runs = _deep_errors("discharge", resolutions=(12,), bin_state="passive")
+    s = runs[0].summary
+    assert s["transition"]["structure"] == "discontinuity" and 0.0 < s["transition"]["ratio"] < 1.0
+    lines = s["discontinuities"]
+    assert lines[0]["start_on"] == "transition" and lines[-1]["end_on"] == "outlet"
+    assert all(line["slip_power_min"] >= 0.0 for line in lines)
+
+
+def test_an_active_bin_over_the_passive_hopper_stops_at_the_switch_with_its_values():
+    with pytest.raises(granflow.errors.TransitionSwitchError) as caught:
+        granflow.solve_hopper(bin_height=2.0, resolution=12)
+    t = caught.value.transition
+    assert t["structure"] == "switch" and t["ratio"] == pytest.approx(5.990153, rel=1e-6)
+    low, high = t["sigma_n_below_range"]
+    assert low < t["sigma_n_below"] < high
+    # the bin above is the filling silo's (active): the same wall stress just above
+    filling = granflow.solve_hopper(state="filling", bin_height=2.0, resolution=12)
+    assert t["sigma_n_above"] == pytest.approx(filling.summary["transition"]["sigma_n_above"], rel=1e-12)
+
+
+@pytest.mark.parametrize("state", ["active", "passive"])
+def test_the_deep_cylinder_is_reproduced_at_second_order(state):
+    """A cylinder above a cone: its bin under the deep top (the Haar-von Karman field of
+    granflow.exact.deep_bin_field) is marched at second order.  (The cone below then stops where
+    the flat-top cone does, at the named limits of docs/conical.md: tested below.)"""
+    from granflow.problem import HopperProblem
+    from granflow.silo.bin import _bin_region
+    from granflow.silo.geometry import _law
+    from granflow.silo.regions import _FlatTop
+
+    field = exact.deep_bin_field(math.radians(30.0), math.radians(11.5), 1.0, 1500.0 * 9.81, state,
+                                 geometry="cylinder")
+    errors = []
+    for n in (12, 24):
+        problem = HopperProblem.from_inputs(geometry="conical", top="deep", bin_height=2.0, resolution=n,
+                                            state="filling" if state == "active" else "discharge",
+                                            bin_state="active" if state == "active" else "passive")
+        net = _bin_region(problem, _FlatTop(problem, _law(problem, state), segment=0, state=state)).net
+        f = net.flat()
+        sel = f["x"] > problem.geometry.x_top + 0.2
+        errors.append(float(np.max(np.abs(f["p"][sel] - field.p(f["y"][sel]))) / field.wall_normal_stress))
+    assert errors[1] < 3e-5 and errors[0] / errors[1] > 3.5, errors
+
+
+@pytest.mark.parametrize("kw", [{"state": "filling"}, {"top": "deep", "bin_state": "passive"}])
+def test_a_cone_below_a_cylinder_stops_at_the_flat_top_cone_s_limits(kw):
+    with pytest.raises(granflow.errors.NumericalError) as caught:
+        granflow.solve_hopper(geometry="conical", bin_height=2.0, resolution=12, **kw)
+    assert caught.value.limit in ("cone_axis_region", "cone_largest_jump")
+
+
+@pytest.mark.parametrize("phi", [25.0, 30.0, 40.0])
+def test_the_passive_deep_top_stops_where_its_top_turns_characteristic(phi):
+    """The passive deep field's wall state leaves the horizontal top non-characteristic while
+    ``psi_w < pi/4 - phi/2``: ``tan phi_w < sin phi cos phi / (1 + sin^2 phi)``, the radial top's
+    formula (the same wall state against a line at right angles to the wall).  Just past it the
+    run stops at the named limit at every resolution; below it the silo solves."""
+    from granflow import limits
+
+    limit = limits.radial_top_wall_friction_limit(phi)
+    for n in (12, 24, 48):
+        with pytest.raises(granflow.errors.NumericalError) as caught:
+            granflow.solve_hopper(top="deep", bin_state="passive", bin_height=2.0, phi=phi, phi_w=limit + 0.05,
+                                  resolution=n)
+        assert caught.value.limit == "deep_top_characteristic"
+    result = granflow.solve_hopper(top="deep", bin_state="passive", bin_height=2.0, phi=phi, phi_w=limit - 0.5,
+                                   resolution=12)
+    assert result.summary["transition"]["structure"] == "discontinuity"
