@@ -5,7 +5,8 @@ in bin and hopper: a centred fan at the bin's top corner, a discontinuity from t
 hopper's lines below), prints the wall stress across the transition beside EN 1991-4's and
 Janssen's, checks the invariants, writes the results folder to ``FOLDER/silo/`` and, for the
 discharge of the same silo (an active bin over the passive hopper), prints what the jump
-conditions fix at the transition.
+conditions fix at the transition and draws them (``FOLDER/switch_wall_pressure.png``: the bin's
+wall pressure and, just below the transition, the band of admissible wall stresses).
 """
 
 import argparse
@@ -14,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 import granflow
-from granflow import checks, design
+from granflow import checks, design, plotting
+from granflow._files import atomic_file
 
 #: Settings for a quick run (the test suite runs every example with these).
 QUICK = {"resolution": 8}
@@ -54,6 +56,13 @@ def main(resolution=24, out="examples-output"):
         print(f"discharge: the switch line rises {stop.transition['line_angle_deg']:.1f} deg toward the axis; "
               f"wall stress just below the transition {stop.transition['sigma_n_below']:.0f} Pa "
               f"(admissible {low:.0f} to {high:.0f} Pa)")
+        assert stop.bin_wall["sigma_n"][-1] == stop.transition["sigma_n_above"]
+        ax = plotting.plot_switch_wall_pressure(stop)
+        with atomic_file(Path(out) / "switch_wall_pressure.png", "wb") as handle:
+            ax.figure.savefig(handle, format="png", dpi=110)
+        import matplotlib.pyplot as plt
+
+        plt.close(ax.figure)
     return result
 
 

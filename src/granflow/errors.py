@@ -180,9 +180,14 @@ class TransitionSwitchError(NumericalError):
              "question, docs/silo.md); --bin-state passive --top deep solves the passive silo under the bin's exact "
              "deep field, --state filling the filling silo")
 
-    def __init__(self, transition: dict, point):
+    def __init__(self, transition: dict, point, bin_wall: dict | None = None, inputs: dict | None = None):
         super().__init__(self.plain, "transition", point)
         self.transition = transition
+        #: the bin's wall table from its top corner down to the transition (``x, y, s, sigma_n,
+        #: tau``, arrays), the last row at the transition itself
+        self.bin_wall = bin_wall
+        #: the run's inputs (:meth:`granflow.problem.HopperProblem.inputs`)
+        self.inputs = inputs
 
     def explain(self) -> str:
         return f"{self.plain} (the transition is {self.point[0]:.3g} m above the apex)"

@@ -174,6 +174,30 @@ def test_an_active_bin_over_the_passive_hopper_stops_at_the_switch_with_its_valu
     # the bin above is the filling silo's (active): the same wall stress just above
     filling = granflow.solve_hopper(state="filling", bin_height=2.0, resolution=12)
     assert t["sigma_n_above"] == pytest.approx(filling.summary["transition"]["sigma_n_above"], rel=1e-12)
+    # the bin's wall table, top corner to the transition: the filling silo's bin rows, wall friction
+    wall = caught.value.bin_wall
+    assert wall["x"][0] == pytest.approx(filling.summary["x_top"]) and wall["x"][-1] == t["x"]
+    assert np.all(np.diff(wall["x"]) < 0.0) and wall["sigma_n"][-1] == pytest.approx(t["sigma_n_above"], rel=1e-12)
+    np.testing.assert_allclose(wall["tau"][1:], np.tan(math.radians(11.5)) * wall["sigma_n"][1:], rtol=1e-10)
+    above = filling.wall["x"] > t["x"]
+    np.testing.assert_allclose(wall["sigma_n"][:-1], filling.wall["sigma_n"][above], rtol=1e-12)
+
+
+def test_the_switch_figure_shows_the_bin_and_the_admissible_band_below_the_transition():
+    from granflow import plotting
+
+    with pytest.raises(granflow.errors.TransitionSwitchError) as caught:
+        granflow.solve_hopper(bin_height=2.0, resolution=8)
+    stop = caught.value
+    ax = plotting.plot_switch_wall_pressure(stop)
+    low, high = stop.transition["sigma_n_below_range"]
+    band = [c for c in ax.collections if c.get_label().startswith("just below the transition")]
+    assert len(band) == 1
+    corners = band[0].get_paths()[0].vertices
+    assert corners[:, 0].min() == pytest.approx(low / 1e3) and corners[:, 0].max() == pytest.approx(high / 1e3)
+    assert corners[:, 1].max() == pytest.approx(stop.transition["x"])
+    bin_curve = next(line for line in ax.lines if line.get_label() == "granflow, the active bin")
+    np.testing.assert_allclose(bin_curve.get_xdata(), stop.bin_wall["sigma_n"] / 1e3)
 
 
 @pytest.mark.parametrize("state", ["active", "passive"])

@@ -15,10 +15,7 @@ from ..problem import HopperProblem
 from ..net.interpolate import TriangulatedField
 from ..results import HopperResult
 from .geometry import KEEP_TOL, _inside
-from .solution import Solution
-
-#: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
-BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
+from .solution import BOUNDARY_CODES, Solution, _boundary_codes  # noqa: F401 (BOUNDARY_CODES: granflow.hopper's)
 
 
 def _assemble(problem: HopperProblem, solution: Solution) -> HopperResult:
@@ -95,18 +92,6 @@ def _fill_nodes(solution, keeps, node_keys, with_velocity, x_out):
         wall_parts.append({k: nodes[k][part][on_wall] for k in node_keys})
         below_outlet.append(_first_wall_node_below(info, flat, boundary, x_out, region, node_keys))
     return nodes, wall_parts, below_outlet
-
-
-def _boundary_codes(info, flat):
-    """The :data:`BOUNDARY_CODES` of a region's nodes (0 inside), from its two boundaries' names."""
-    codes = np.zeros(3, dtype=np.int8)
-    codes[1] = BOUNDARY_CODES.get(info.left, BOUNDARY_CODES["line"] if info.left.startswith("line") else 0)
-    codes[2] = BOUNDARY_CODES.get(info.right, BOUNDARY_CODES["line"] if info.right.startswith("line") else 0)
-    boundary = codes[flat["kind"]]
-    if info.structure in ("radial", "deep"):
-        # The last data point of the arc or of the deep top (the first row) is the top corner, on the wall.
-        boundary[int(np.argmax(flat["y"][:info.net.row_start[1]]))] = BOUNDARY_CODES["wall"]
-    return boundary
 
 
 def _wall_vertex_rows(solution, container, line_arrays, node_keys, with_velocity):

@@ -34,7 +34,7 @@ from ..physics import corner_transition, wall_tractions
 from ..problem import HopperProblem
 from .geometry import MAX_GENERATIONS, _law
 from .regions import _FlatTop, _friction_admits, _vertex_loop
-from .solution import Region, Solution, WallVertexState
+from .solution import BOUNDARY_CODES, Region, Solution, WallVertexState, _boundary_codes
 from .vertices import _top_corner_fan
 
 
@@ -87,7 +87,7 @@ def _stop_at_the_switch(problem):
     geo, mat = problem.geometry, problem.material
     vertex = switch_vertex(geo.theta_w_rad, mat.phi_rad, min(geo.phi_w_rad, mat.phi_rad),
                            _bin_wall_p(region.net, joint))
-    raise TransitionSwitchError({
+    transition = {
         "x": float(joint[0]),
         "sigma_n_above": vertex.sigma_n_above,
         "sigma_n_below": vertex.sigma_n_below,
@@ -98,7 +98,26 @@ def _stop_at_the_switch(problem):
         "line_angle_deg": vertex.angle_deg,
         "pressure_ratio": vertex.ratio,
         "psi_line_range_deg": [math.degrees(v) for v in vertex.psi_line_range],
-    }, joint)
+    }
+    raise TransitionSwitchError(transition, joint, bin_wall=_bin_wall_table(problem, top.law, region, joint),
+                                inputs=problem.inputs())
+
+
+def _bin_wall_table(problem, law, region, joint) -> dict:
+    """The bin's wall from its top corner down to the transition ``T`` (``x, y, s, sigma_n,
+    tau``; the last row ``T`` itself, interpolated in the bin's net): the wall table of a switch
+    stop, where the hopper below is not built."""
+    flat = region.net.flat()
+    on_wall = (_boundary_codes(region, flat) == BOUNDARY_CODES["wall"]) & (flat["x"] > joint[0])
+    x, y, p, psi = (flat[k][on_wall] for k in ("x", "y", "p", "psi"))
+    order = np.argsort(-x)
+    x, y, p, psi = x[order], y[order], p[order], psi[order]
+    p_t, psi_t = TriangulatedField(region.net, name="region 1").many(np.array([joint[0]]), np.array([joint[1]]))
+    x, y = np.append(x, joint[0]), np.append(y, joint[1])
+    p, psi = np.append(p, p_t), np.append(psi, psi_t)
+    container = problem.geometry.container
+    sigma_n, tau = wall_tractions(p, psi, container.segments[0].outward_normal, law.phi)
+    return {"x": x, "y": y, "s": container.arc_length(x, y), "sigma_n": sigma_n, "tau": tau}
 
 
 def _flat_bin_region(top) -> Region:

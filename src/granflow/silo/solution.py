@@ -18,6 +18,9 @@ import numpy as np
 from ..net import DiscontinuityBoundary, Net
 from ..physics import CoulombLaw
 
+#: Codes of the ``boundary`` array of ``field.npz``: which boundary a node lies on.
+BOUNDARY_CODES = {"axis": 1, "wall": 2, "line": 3}
+
 
 @dataclass(frozen=True)
 class RegionVelocity:
@@ -140,3 +143,15 @@ class Solution:
     @property
     def with_velocity(self) -> bool:
         return all(region.velocity is not None for region in self.regions)
+
+
+def _boundary_codes(info, flat):
+    """The :data:`BOUNDARY_CODES` of a region's nodes (0 inside), from its two boundaries' names."""
+    codes = np.zeros(3, dtype=np.int8)
+    codes[1] = BOUNDARY_CODES.get(info.left, BOUNDARY_CODES["line"] if info.left.startswith("line") else 0)
+    codes[2] = BOUNDARY_CODES.get(info.right, BOUNDARY_CODES["line"] if info.right.startswith("line") else 0)
+    boundary = codes[flat["kind"]]
+    if info.structure in ("radial", "deep"):
+        # The last data point of the arc or of the deep top (the first row) is the top corner, on the wall.
+        boundary[int(np.argmax(flat["y"][:info.net.row_start[1]]))] = BOUNDARY_CODES["wall"]
+    return boundary
