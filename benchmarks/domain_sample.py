@@ -17,13 +17,18 @@ any line, relative), ``balance`` (the largest vertical balance residual of the s
 ``GEOMETRY`` ``silo`` samples wedge silos (docs/silo.md): a bin of height in [0.5, 8] m (the top
 width is 2 m) drawn from ``random.Random(20000 + i)``, in the filling state under the flat top
 (surcharge as above); ``silo-deep`` the same bins under the deep top, filling or the passive bin
-(``bin_state = passive``) in discharge.
+(``bin_state = passive``) in discharge; ``silo-passive`` the passive bin under the flat top
+(which stops at the transition, ``CrossingLinesError``: its row records the bin's wall friction
+and the number of its lines).
 """
 import json
+import math
 import random
 import sys
 import time
 from multiprocessing import Pool
+
+import numpy as np
 
 
 def case(i):
@@ -46,6 +51,8 @@ def run(args):
         c.update(geometry="wedge", bin_height=round(random.Random(20_000 + i).uniform(0.5, 8.0), 2))
         if geometry == "silo":
             c["state"] = "filling"
+        elif geometry == "silo-passive":
+            c.update(state="discharge", bin_state="passive")
         else:
             c.update(top="deep", surcharge=0.0)
             if c["state"] == "discharge":
@@ -56,6 +63,13 @@ def run(args):
     try:
         result = granflow.solve_hopper(HopperProblem.from_inputs(**c)); out = "ok"
         checked = invariants(result, c)
+    except granflow.errors.CrossingLinesError as e:  # the passive bin down to the transition
+        out = "bin"
+        w = e.bin_wall
+        loaded = w["sigma_n"] > 0.0
+        mu = math.tan(math.radians(min(c["phi_w"], c["phi"])))
+        checked = dict(friction=float(np.max(np.abs(w["tau"][loaded] / w["sigma_n"][loaded] - mu))) / mu if mu else 0.0,
+                       lines=len(e.transition["bin_lines"]))
     except Exception as e:
         out = f"{type(e).__name__}: {e}"; limit = getattr(e, "limit", None)
     try:

@@ -6,7 +6,9 @@ hopper's lines below), prints the wall stress across the transition beside EN 19
 Janssen's, checks the invariants, writes the results folder to ``FOLDER/silo/`` and, for the
 discharge of the same silo (an active bin over the passive hopper), prints what the jump
 conditions fix at the transition and draws them (``FOLDER/switch_wall_pressure.png``: the bin's
-wall pressure and, just below the transition, the band of admissible wall stresses).
+wall pressure and, just below the transition, the band of admissible wall stresses), and for the
+passive bin its saw-tooth wall stress down to the transition
+(``FOLDER/passive_bin_wall_pressure.png``).
 """
 
 import argparse
@@ -62,6 +64,18 @@ def main(resolution=24, out="examples-output"):
             ax.figure.savefig(handle, format="png", dpi=110)
         import matplotlib.pyplot as plt
 
+        plt.close(ax.figure)
+    # discharge with the passive bin under the flat top: the bin's saw-tooth wall stress (the hopper
+    # below is not built: the line from the transition would cross the bin's last line)
+    try:
+        granflow.solve_hopper(state="discharge", bin_state="passive", **inputs)
+    except granflow.errors.CrossingLinesError as stop:
+        wall = stop.bin_wall
+        print(f"passive bin: {len(stop.transition['bin_lines'])} lines; wall stress up to {wall['sigma_n'].max():.0f} Pa, "
+              f"{stop.transition['sigma_n_above']:.0f} Pa just above the transition")
+        ax = plotting.plot_switch_wall_pressure(stop)
+        with atomic_file(Path(out) / "passive_bin_wall_pressure.png", "wb") as handle:
+            ax.figure.savefig(handle, format="png", dpi=110)
         plt.close(ax.figure)
     return result
 

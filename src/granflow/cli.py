@@ -17,7 +17,7 @@ import sys
 
 from ._version import __version__
 from .config import HOPPER_OPTIONS, HOPPER_RUN_OPTIONS, SWEEP_RUN_OPTIONS, add_arguments
-from .errors import GranflowError, NumericalError, ParameterError, TransitionSwitchError
+from .errors import BinStop, CrossingLinesError, GranflowError, NumericalError, ParameterError
 
 EXIT_NUMERICAL = 1
 EXIT_INPUT = 2
@@ -219,8 +219,8 @@ def _cmd_hopper(args) -> int:
     _say_if_compiling()
     try:
         result = run_case(problem, values["out"], figures=not values["no_figures"])
-    except TransitionSwitchError as exc:  # the bin and the transition values; nothing written
-        _print_transition(exc.transition, values["json"])
+    except BinStop as exc:  # the bin and the transition values; nothing written
+        (_print_passive_bin if isinstance(exc, CrossingLinesError) else _print_transition)(exc, values["json"])
         _say(f"granflow: stopped before the hopper: {exc.explain()}")
         return EXIT_NUMERICAL
     except NumericalError as exc:
@@ -251,8 +251,9 @@ def _cmd_hopper(args) -> int:
     return 0
 
 
-def _print_transition(transition, as_json):
+def _print_transition(stop, as_json):
     """The values at a silo's switch of state (:class:`granflow.errors.TransitionSwitchError`)."""
+    transition = stop.transition
     if as_json:
         print(json.dumps({"status": 1, "transition": transition}, indent=2))
         return
@@ -263,6 +264,22 @@ def _print_transition(transition, as_json):
     print(f"  just below, over the admissible line-side states: {low:.6g} to {high:.6g} Pa")
     print(f"  switch line: rises {transition['line_angle_deg']:.4g} deg above the horizontal toward the axis, "
           f"p-/p+ = {transition['pressure_ratio']:.4g}")
+
+
+def _print_passive_bin(stop, as_json):
+    """The passive bin under a flat top, down to the transition
+    (:class:`granflow.errors.CrossingLinesError`): its lines and its wall stress."""
+    t, wall = stop.transition, stop.bin_wall
+    if as_json:
+        table = {k: [float(v) for v in wall[k]] for k in ("x", "s", "sigma_n", "tau")}
+        print(json.dumps({"status": 1, "transition": t, "bin_wall": table}, indent=2))
+        return
+    lines = t["bin_lines"]
+    on_wall = sum(line["end_on"] == "wall" for line in lines)
+    print(f"passive bin down to the transition at x = {t['x']:.6g} m: {len(lines)} stress discontinuities "
+          f"from the top corner, {on_wall} of them reflected at the wall")
+    print(f"  wall normal stress in the bin: max {float(wall['sigma_n'].max()):.6g} Pa, just above the transition "
+          f"{t['sigma_n_above']:.6g} Pa")
 
 
 def _read_sweep_config(path, options) -> dict:

@@ -169,7 +169,27 @@ class ConvergenceError(NumericalError):
     plain = "an iteration of the solver did not converge"
 
 
-class TransitionSwitchError(NumericalError):
+class BinStop(NumericalError):
+    """A silo solved down to its transition only: the bin's field is computed, the hopper's below
+    it is not (the subclasses say why).  :attr:`transition` is the summary's ``transition`` entry,
+    :attr:`bin_wall` the bin's wall table down to the transition, :attr:`inputs` the run's."""
+
+    plain = "the silo's bin is computed, the hopper below it is not"
+
+    def __init__(self, transition: dict, point, bin_wall: dict | None = None, inputs: dict | None = None):
+        super().__init__(self.plain, "transition", point)
+        self.transition = transition
+        #: the bin's wall table from its top corner down to the transition (``x, y, s, sigma_n,
+        #: tau``, arrays; at every jump two rows), the last row at the transition itself
+        self.bin_wall = bin_wall
+        #: the run's inputs (:meth:`granflow.problem.HopperProblem.inputs`)
+        self.inputs = inputs
+
+    def explain(self) -> str:
+        return f"{self.plain} (the transition is {self.point[0]:.3g} m above the apex)"
+
+
+class TransitionSwitchError(BinStop):
     """Discharge of a silo with an active bin over the passive hopper (``bin_state = active``):
     the bin and the values the jump conditions fix at the transition are computed
     (:attr:`transition`, the summary's ``transition`` entry), the hopper's field below the switch
@@ -180,17 +200,17 @@ class TransitionSwitchError(NumericalError):
              "question, docs/silo.md); --bin-state passive --top deep solves the passive silo under the bin's exact "
              "deep field, --state filling the filling silo")
 
-    def __init__(self, transition: dict, point, bin_wall: dict | None = None, inputs: dict | None = None):
-        super().__init__(self.plain, "transition", point)
-        self.transition = transition
-        #: the bin's wall table from its top corner down to the transition (``x, y, s, sigma_n,
-        #: tau``, arrays), the last row at the transition itself
-        self.bin_wall = bin_wall
-        #: the run's inputs (:meth:`granflow.problem.HopperProblem.inputs`)
-        self.inputs = inputs
 
-    def explain(self) -> str:
-        return f"{self.plain} (the transition is {self.point[0]:.3g} m above the apex)"
+class CrossingLinesError(BinStop):
+    """Discharge of a passive bin under a flat top (``bin_state = passive``): the bin's lines,
+    zigzagging from its top corner between the wall and the axis, are computed down to the
+    transition (:attr:`bin_wall`: the saw-tooth wall stress), but the line that the transition
+    starts would cross one of them, and crossing discontinuities are not built (docs/silo.md)."""
+
+    plain = ("passive bin under a flat top: the bin's discontinuities and wall stress are computed down to the "
+             "transition, but the line from the transition would cross one of them, and crossing "
+             "discontinuities are not built (docs/silo.md); --top deep solves the passive silo under the bin's "
+             "exact deep field, --state filling the filling silo")
 
 
 class NoSolutionError(ParameterError):

@@ -410,8 +410,12 @@ def _outside_the_silo_domain(values: dict) -> str | None:
     passive = values["state"] in ("discharge", "passive")
     if passive and values["bin_state"] == "active":
         return None  # the switch: the run reports the transition's values and stops (status 1)
-    if passive and values["top"] == "flat":
-        return "a passive bin under a flat top (its lines would cross the transition's: not built, docs/silo.md)"
+    if passive and values["top"] == "flat":  # the passive bin: it reports its lines and stops (status 1)
+        if values["phi_w"] > values["phi"] - 2.0:
+            return "a passive bin under a flat top with phi_w above phi - 2 deg (a known solver failure)"
+        if values["phi_w"] < 3.0 and values["surcharge"] == 0.0:
+            return "a passive bin's free-surface corner with phi_w below 3 deg (a known solver failure)"
+        return None
     if not passive and values["top"] == "flat" and values["phi_w"] > values["phi"] - 2.0:
         return "a filling silo's free-surface corner with phi_w above phi - 2 deg (a known solver failure)"
     if passive:

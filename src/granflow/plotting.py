@@ -400,30 +400,36 @@ def _silo_references(ax, result):
 
 
 def plot_switch_wall_pressure(stop, ax=None):
-    """The wall pressure of a silo stopped at the switch (an active bin over the passive hopper,
-    :class:`granflow.errors.TransitionSwitchError`): the bin's ``sigma_n`` down to the transition,
-    Janssen's and EN 1991-4's curves, and just below the transition the plain vertex's value with
-    the band of the admissible line-side states (``transition["sigma_n_below_range"]``).  The
-    hopper's field below is not built, so no curve goes on below the band."""
+    """The wall pressure of a silo stopped at its transition (:class:`granflow.errors.BinStop`):
+    the bin's ``sigma_n`` down to the transition beside Janssen's and EN 1991-4's curves.  At the
+    switch (an active bin over the passive hopper, :class:`~granflow.errors.TransitionSwitchError`)
+    also, just below the transition, the plain vertex's value with the band of the admissible
+    line-side states (``transition["sigma_n_below_range"]``).  The hopper's field below is not
+    built, so no curve of granflow's goes on below the transition."""
     from types import SimpleNamespace
 
     ax = _axes(ax, figsize=(6.5, 6.0))
     wall, t = stop.bin_wall, stop.transition
     view = SimpleNamespace(inputs=stop.inputs, summary={"x_top": float(wall["x"][0])})
-    ax.plot(wall["sigma_n"] / 1e3, wall["x"], color="k", lw=1.6, label="granflow, the active bin")
+    state = "active" if t["structure"] == "switch" or stop.inputs["state"] in ("filling", "active") else "passive"
+    ax.plot(wall["sigma_n"] / 1e3, wall["x"], color="k", lw=1.6, label=f"granflow, the {state} bin")
     _silo_references(ax, view)
-    low, high = t["sigma_n_below_range"]
-    depth = 0.04 * (float(wall["x"][0]) - 0.5 * stop.inputs["outlet_width"]
-                    / math.tan(math.radians(stop.inputs["theta_w"])))
-    ax.fill_betweenx([t["x"] - depth, t["x"]], low / 1e3, high / 1e3, color="tab:orange", alpha=0.35, lw=0,
-                     label=f"just below the transition: admissible {low / 1e3:.3g} to {high / 1e3:.3g} kPa")
-    ax.plot([t["sigma_n_below"] / 1e3], [t["x"] - 0.5 * depth], marker="v", color="tab:orange", ls="none",
-            label=f"plain vertex {t['sigma_n_below'] / 1e3:.3g} kPa (ratio {t['ratio']:.3g}); hopper not built")
+    if "sigma_n_below_range" in t:
+        low, high = t["sigma_n_below_range"]
+        depth = 0.04 * (float(wall["x"][0]) - 0.5 * stop.inputs["outlet_width"]
+                        / math.tan(math.radians(stop.inputs["theta_w"])))
+        ax.fill_betweenx([t["x"] - depth, t["x"]], low / 1e3, high / 1e3, color="tab:orange", alpha=0.35, lw=0,
+                         label=f"just below the transition: admissible {low / 1e3:.3g} to {high / 1e3:.3g} kPa")
+        ax.plot([t["sigma_n_below"] / 1e3], [t["x"] - 0.5 * depth], marker="v", color="tab:orange", ls="none",
+                label=f"plain vertex {t['sigma_n_below'] / 1e3:.3g} kPa (ratio {t['ratio']:.3g}); hopper not built")
+        what = "Wall pressure at the switch (active bin, passive hopper)"
+    else:
+        what = "Wall pressure of the passive bin (the hopper below not built)"
     ax.set_xlabel("normal wall stress sigma_n (kPa, compression positive)")
     ax.set_ylabel("x, height above the apex (m)")
     ax.set_xlim(left=0.0)
     ax.grid(alpha=0.3)
-    ax.set_title(_title(view, "Wall pressure at the switch (active bin, passive hopper)"), fontsize=10)
+    ax.set_title(_title(view, what), fontsize=10)
     ax.legend(fontsize=7, loc="upper right")
     return ax
 

@@ -27,6 +27,22 @@ def test_the_switch_prints_its_values_exits_1_and_writes_nothing(tmp_path):
     assert not (tmp_path / "x").exists()
 
 
+def test_the_passive_bin_under_a_flat_top_prints_its_lines_exits_1_and_writes_nothing(tmp_path):
+    out = run("hopper", "--bin-height", "4", "--bin-state", "passive", "--resolution", "8", "--out", str(tmp_path / "x"))
+    assert out.returncode == 1
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("granflow: stopped before the hopper: passive bin under a flat")
+    assert "7 stress discontinuities from the top corner, 3 of them reflected at the wall" in out.stdout
+    assert not (tmp_path / "x").exists()
+    out = run("hopper", "--bin-height", "4", "--bin-state", "passive", "--resolution", "8", "--json",
+              "--out", str(tmp_path / "x"))
+    values = json.loads(out.stdout)
+    assert out.returncode == 1 and values["transition"]["structure"] == "crossing"
+    wall = values["bin_wall"]
+    assert len(wall["x"]) == len(wall["sigma_n"]) > 20 and wall["x"][-1] == values["transition"]["x"]
+    assert not (tmp_path / "x").exists()
+
+
 def test_a_filling_silo_writes_the_whole_wall(tmp_path):
     code = main(["hopper", "--bin-height", "2", "--state", "filling", "--resolution", "8", "--no-figures",
                  "--out", str(tmp_path / "silo")])

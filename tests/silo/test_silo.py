@@ -248,3 +248,87 @@ def test_the_passive_deep_top_stops_where_its_top_turns_characteristic(phi):
     result = granflow.solve_hopper(top="deep", bin_state="passive", bin_height=2.0, phi=phi, phi_w=limit - 0.5,
                                    resolution=12)
     assert result.summary["transition"]["structure"] == "discontinuity"
+
+
+PASSIVE_BIN = {"bin_height": 4.0, "bin_state": "passive"}
+
+
+def _passive_bin_stop(**kw):
+    with pytest.raises(granflow.errors.CrossingLinesError) as caught:
+        granflow.solve_hopper(**PASSIVE_BIN, **kw)
+    return caught.value
+
+
+def test_the_weightless_passive_bin_zigzags_exactly_by_the_jump_relations():
+    """Under a surcharge the weightless passive bin is uniform between straight lines: from the
+    passive Rankine top state the top corner's line jumps to the wall's state, the axis's back to
+    the top state's direction, and so on.  Chained here by eqs. (15)-(16) alone
+    (:func:`granflow.physics.jumps.uniform_jump`, the root whose line runs down to the other
+    boundary), the line ends and the wall stress of every tooth hold to round-off at every
+    resolution (the bin's lines are computed down to the transition; the line from the
+    transition would cross one of them, so the run stops there: CrossingLinesError)."""
+    from granflow.physics import Wall, axis_psi
+    from granflow.physics.jumps import uniform_jump
+
+    phi, phi_w, q, b = math.radians(30.0), math.radians(11.5), 10_000.0, 1.0
+    psi_top = float(exact.rankine_psi("passive"))
+    psi = {"wall": float(Wall(0.5 * math.pi, phi, phi_w).psi("passive", psi_top)),
+           "axis": float(axis_psi("passive", psi_top))}
+    for n in (8, 16):
+        stop = _passive_bin_stop(density=0.0, surcharge=q, resolution=n)
+        x_top = float(stop.bin_wall["x"][0])
+        x, y, p, on, tooth_p = x_top, b, q / (1.0 - math.sin(phi)), "wall", []
+        for line in stop.transition["bin_lines"][:-1]:  # the last ends on the transition's section
+            other = "axis" if on == "wall" else "wall"
+            roots = []
+            for eta, p_minus in uniform_jump(p, psi_top if on == "wall" else psi["wall"], psi[on], phi):
+                dx_dy = -math.tan(eta)  # the line's direction is perpendicular to its normal eta
+                x_end = x + dx_dy * ((0.0 if other == "axis" else b) - y)
+                if x_end < x:
+                    roots.append((x_end, p_minus))
+            assert len(roots) == 1
+            x_end, p = roots[0]
+            assert line["end_on"] == other and line["x_end"] == pytest.approx(x_end, abs=1e-10)
+            if on == "wall":
+                tooth_p.append(p)
+            x, y, on = x_end, 0.0 if other == "axis" else b, other
+        wall = stop.bin_wall
+        vertices = [x_top] + [line["x_end"] for line in stop.transition["bin_lines"] if line["end_on"] == "wall"]
+        for k, p_k in enumerate(tooth_p):
+            sigma, tau = wall_tractions_of(p_k, psi["wall"], phi)
+            low = vertices[k + 1] if k + 1 < len(vertices) else stop.transition["x"]
+            rows = (wall["x"] < vertices[k]) & (wall["x"] > low)
+            assert rows.sum() >= 2
+            np.testing.assert_allclose(wall["sigma_n"][rows], sigma, rtol=1e-10)
+            np.testing.assert_allclose(wall["tau"][rows], tau, rtol=1e-10)
+        assert len(tooth_p) >= 3 and tooth_p[1] / tooth_p[0] == pytest.approx(tooth_p[2] / tooth_p[1], rel=1e-12)
+
+
+def wall_tractions_of(p, psi, phi):
+    from granflow.physics import wall_tractions
+
+    sigma, tau = wall_tractions(np.array([p]), np.array([psi]), 0.5 * math.pi, phi)
+    return float(sigma[0]), float(tau[0])
+
+
+def test_the_passive_bin_under_gravity_has_a_saw_tooth_wall_stress_and_stops_at_the_transition():
+    """phi 30, phi_w 11.5, a bin 4 m tall and 2 m wide: three reflections at the wall, each a
+    drop of the wall stress (the two rows of the jump), friction tan(phi_w) on every row; the
+    line ends and the stress just above the transition converge under refinement."""
+    stops = {n: _passive_bin_stop(resolution=n) for n in (12, 24, 48)}
+    for stop in stops.values():
+        wall, t = stop.bin_wall, stop.transition
+        assert t["structure"] == "crossing" and t["sigma_n_below"] is None
+        assert [line["end_on"] for line in t["bin_lines"]] == ["axis", "wall"] * 3 + ["outlet"]
+        assert np.all(np.diff(wall["x"]) <= 0.0) and wall["x"][-1] == t["x"]
+        loaded = wall["sigma_n"] > 0.0
+        np.testing.assert_allclose(wall["tau"][loaded], np.tan(math.radians(11.5)) * wall["sigma_n"][loaded],
+                                   rtol=1e-10)
+        for line in t["bin_lines"]:
+            if line["end_on"] == "wall":  # the jump: the region above's row, then the one below
+                at = np.flatnonzero(wall["x"] == line["x_end"])
+                assert at.size == 2 and wall["sigma_n"][at[1]] < wall["sigma_n"][at[0]]
+    ends = np.array([[line["x_end"] for line in stops[n].transition["bin_lines"][:-1]] for n in (12, 24, 48)])
+    above = np.array([stops[n].transition["sigma_n_above"] for n in (12, 24, 48)])
+    assert np.all(np.abs(ends[2] - ends[1]) < np.abs(ends[1] - ends[0]))
+    assert abs(above[2] - above[1]) < abs(above[1] - above[0]) < 5e-3 * above[0]

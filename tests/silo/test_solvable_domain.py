@@ -102,15 +102,18 @@ def test_no_admissible_line_leaves_the_top_corner_of_flat_rough_hoppers(inputs):
 def test_the_silo_s_documented_domain():
     """docs/solvable_domain.md's silo rows: the filling silo with phi_w <= phi - 2 and the deep top
     inside (but where the hopper wall lies in the bin's domain of determinacy at the transition);
-    a passive bin under a flat top and a cone below a cylinder outside; the switch inside (it
-    reports and stops)."""
+    a cone below a cylinder outside; the switch and the passive bin under a flat top inside (they
+    report the bin and stop)."""
     inside = [dict(bin_height=2.0, state="filling"), dict(bin_height=2.0, top="deep", bin_state="passive"),
-              dict(bin_height=2.0, top="deep", state="filling", phi_w=25.0), dict(bin_height=2.0)]
+              dict(bin_height=2.0, top="deep", state="filling", phi_w=25.0), dict(bin_height=2.0),
+              dict(bin_height=2.0, bin_state="passive")]
     for inputs in inside:
         assert limits.documented_domain(inputs) is None, inputs
-    outside = {"a passive bin under a flat top": dict(bin_height=2.0, bin_state="passive"),
-               "a cone below a cylinder": dict(bin_height=2.0, geometry="conical", state="filling"),
+    outside = {"a cone below a cylinder": dict(bin_height=2.0, geometry="conical", state="filling"),
                "a filling silo's free-surface corner": dict(bin_height=2.0, state="filling", phi_w=29.0),
+               "a passive bin under a flat top with phi_w above": dict(bin_height=2.0, bin_state="passive",
+                                                                      phi_w=29.0, surcharge=1000.0),
+               "a passive bin's free-surface corner": dict(bin_height=2.0, bin_state="passive", phi_w=2.0),
                "the hopper wall in the bin's domain": dict(bin_height=2.0, state="filling", theta_w=38.75,
                                                             phi=23.51, phi_w=20.74)}
     for reason, inputs in outside.items():

@@ -15,8 +15,11 @@ The bin's structures built here (each decided by the corner criterion at the bin
   data on the top; its end states are the axis and wall states, no line leaves the top corner.
 
 The flat top in the passive state starts a discontinuity at the top corner that zigzags between
-the bin wall and the axis; the line that the transition starts then crosses one of them, and
-crossing discontinuities are not built (:class:`~granflow.errors.NumericalError` says so).
+the bin wall and the axis (:func:`_stop_below_the_passive_bin`: the vertex loop next to the bin's
+segment, down to the transition's height); the line that the transition starts would then cross
+one of them, and crossing discontinuities are not built: the bin's values are reported
+(:class:`~granflow.errors.CrossingLinesError`), as the switch's are
+(:class:`~granflow.errors.TransitionSwitchError`).
 """
 
 from __future__ import annotations
@@ -27,13 +30,13 @@ from dataclasses import replace
 import numpy as np
 
 from .. import exact
-from ..errors import CharacteristicCurveError, NumericalError, TransitionSwitchError
+from ..errors import CharacteristicCurveError, CrossingLinesError, NumericalError, TransitionSwitchError
 from ..net import CauchyData, march
 from ..net.interpolate import TriangulatedField
 from ..physics import corner_transition, wall_tractions
 from ..problem import HopperProblem
 from .geometry import MAX_GENERATIONS, _law
-from .regions import _FlatTop, _friction_admits, _vertex_loop
+from .regions import _FlatTop, _friction_admits, _lines_from_the_top_corner, _vertex_loop
 from .solution import BOUNDARY_CODES, Region, Solution, WallVertexState, _boundary_codes
 from .vertices import _top_corner_fan
 
@@ -43,6 +46,8 @@ def _solve_silo(problem: HopperProblem, law) -> Solution:
     discharge with the passive bin)."""
     if problem.switch:
         _stop_at_the_switch(problem)
+    if problem.bin_passive and problem.top != "deep":
+        _stop_below_the_passive_bin(problem, law)
     bin_top = _FlatTop(problem, law, segment=0)
     region = _bin_region(problem, bin_top)
     hopper = _FlatTop(problem, law)
@@ -99,25 +104,67 @@ def _stop_at_the_switch(problem):
         "pressure_ratio": vertex.ratio,
         "psi_line_range_deg": [math.degrees(v) for v in vertex.psi_line_range],
     }
-    raise TransitionSwitchError(transition, joint, bin_wall=_bin_wall_table(problem, top.law, region, joint),
-                                inputs=problem.inputs())
+    wall = _bin_wall_table(problem, top.law, Solution(top.law, (region,), wall_psi=top.boundary_psi["wall"]), joint)
+    raise TransitionSwitchError(transition, joint, bin_wall=wall, inputs=problem.inputs())
 
 
-def _bin_wall_table(problem, law, region, joint) -> dict:
+def _bin_wall_table(problem, law, solution: Solution, joint) -> dict:
     """The bin's wall from its top corner down to the transition ``T`` (``x, y, s, sigma_n,
-    tau``; the last row ``T`` itself, interpolated in the bin's net): the wall table of a switch
-    stop, where the hopper below is not built."""
-    flat = region.net.flat()
-    on_wall = (_boundary_codes(region, flat) == BOUNDARY_CODES["wall"]) & (flat["x"] > joint[0])
-    x, y, p, psi = (flat[k][on_wall] for k in ("x", "y", "p", "psi"))
-    order = np.argsort(-x)
-    x, y, p, psi = x[order], y[order], p[order], psi[order]
-    p_t, psi_t = TriangulatedField(region.net, name="region 1").many(np.array([joint[0]]), np.array([joint[1]]))
-    x, y = np.append(x, joint[0]), np.append(y, joint[1])
-    p, psi = np.append(p, p_t), np.append(psi, psi_t)
+    tau``): each region's wall nodes between its vertex and the next line's end on the wall (two
+    rows at every jump: the region above's and the vertex state below), the last row ``T``
+    itself, interpolated in the region beside the wall there.  The wall table of a silo stopped
+    at the transition, where the hopper below is not built."""
+    regions, lines = solution.regions, solution.lines
+    # region r (1-based) meets the wall from the vertex of line r - 1 down to where line r ends
+    ends = [line.boundary.nodes[-1] for line in lines]
+    lower = [ends[r - 1]["x"] if r <= len(lines) and lines[r - 1].boundary.end_on == "wall" else joint[0]
+             for r in range(1, len(regions) + 1)]
+    upper = [regions[0].net.flat()["x"].max()] + [line.vertex[0] for line in lines]
+    parts = []
+    for r, region in enumerate(regions, start=1):
+        flat = region.net.flat()
+        on_wall = ((_boundary_codes(region, flat) == BOUNDARY_CODES["wall"]) & (flat["x"] >= lower[r - 1])
+                   & (flat["x"] <= upper[r - 1]) & (flat["x"] > joint[0]))
+        parts.append(np.column_stack([flat[k][on_wall] for k in ("x", "y", "p", "psi")] + [np.full(on_wall.sum(), r)]))
+    for state in solution.wall_vertex_states:  # the first wall point of the region below a wall vertex
+        parts.append(np.array([[state.x, state.y, state.p, state.psi, state.region]]))
+    for r, (line, end) in enumerate(zip(lines, ends), start=1):  # the region above's side of a wall end
+        if line.boundary.end_on == "wall":
+            parts.append(np.array([[end["x"], end["y"], end["p_plus"], solution.wall_psi, r]]))
+    rows = np.concatenate(parts)
+    rows = rows[np.lexsort((rows[:, 4], -rows[:, 0]))]
+    beside = regions[int(rows[-1, 4]) - 1]  # the region on the wall at T: the lowest row's
+    p_t, psi_t = TriangulatedField(beside.net, name="region beside the transition").many(
+        np.array([joint[0]]), np.array([joint[1]]))
+    if not np.isfinite(p_t[0]):
+        raise NumericalError("the bin's net does not reach the transition", "transition", joint)
+    rows = np.vstack([rows, [joint[0], joint[1], p_t[0], psi_t[0], rows[-1, 4]]])
+    x, y, p, psi = rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3]
     container = problem.geometry.container
     sigma_n, tau = wall_tractions(p, psi, container.segments[0].outward_normal, law.phi)
     return {"x": x, "y": y, "s": container.arc_length(x, y), "sigma_n": sigma_n, "tau": tau}
+
+
+def _stop_below_the_passive_bin(problem: HopperProblem, law):
+    """A passive bin under a flat top: its lines from the top corner, zigzagging between the wall
+    and the axis, down to the transition (the regions of :func:`_vertex_loop` next to the bin's
+    segment, ending at the transition's height), then
+    :class:`~granflow.errors.CrossingLinesError` with the bin's wall table: the line from the
+    transition would cross one of the bin's lines, which is not built."""
+    joint = problem.geometry.container.joints[0]
+    top = _FlatTop(problem, law, segment=0, state="passive", bottom=joint[0])
+    data, kind, _ = top.surface()
+    if kind != "discontinuity":
+        raise NumericalError(f"the passive bin's top corner starts a {kind}: only a discontinuity is built there",
+                             "region 1", top.hopper.top_corner)
+    solution = _lines_from_the_top_corner(top, data)
+    wall = _bin_wall_table(problem, law, solution, joint)
+    lines = [{"k": k, "start_on": line.start_on, "end_on": line.boundary.end_on,
+              "x_end": float(line.boundary.nodes[-1]["x"]), "y_end": float(line.boundary.nodes[-1]["y"])}
+             for k, line in enumerate(solution.lines, start=1)]
+    transition = {"x": float(joint[0]), "sigma_n_above": float(wall["sigma_n"][-1]), "sigma_n_below": None,
+                  "ratio": None, "structure": "crossing", "k": None, "bin_lines": lines}
+    raise CrossingLinesError(transition, joint, bin_wall=wall, inputs=problem.inputs())
 
 
 def _flat_bin_region(top) -> Region:

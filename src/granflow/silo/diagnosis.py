@@ -69,8 +69,8 @@ def _check_outlet_reached(net, left, right, hopper, name):
     """
     line = left if isinstance(left, DiscontinuityBoundary) else right
     other = right if line is left else left
-    if not isinstance(line, DiscontinuityBoundary) or line.end_on != "outlet":
-        return
+    if not isinstance(line, DiscontinuityBoundary) or line.end_on != "outlet" or not hopper.ends_at_outlet:
+        return  # (a bin solved alone ends at the transition's height: nothing is integrated there)
     end = line.nodes[-1]
     y_other = hopper.x_out * hopper.tan_w if getattr(other, "name", "") == "wall" else 0.0
     ys = np.linspace(end["y"], y_other, OUTLET_CHECK_POINTS + 1)[1:-1]

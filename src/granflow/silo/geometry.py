@@ -38,9 +38,11 @@ class _Hopper:
     the wall the segment ``segment`` (default: the last one, which reaches the outlet; a hopper's
     only one; ``0`` for the bin of a silo).  ``top_corner`` is the segment's upper end: the top
     corner under the top surface for the first segment, the joint with the segment above (the
-    transition of a silo) for a later one."""
+    transition of a silo) for a later one.  ``bottom`` is the height of the section where the
+    regions end (``x_out`` and the ``outlet`` line): the outlet's by default, the transition's
+    for a bin solved alone."""
 
-    def __init__(self, problem: HopperProblem, law: CoulombLaw, segment: int = -1):
+    def __init__(self, problem: HopperProblem, law: CoulombLaw, segment: int = -1, bottom: float | None = None):
         geo = problem.geometry
         self.geo = geo
         self.law = law
@@ -52,7 +54,12 @@ class _Hopper:
         self.wall_up = wall.up
         self.wall_down = (-self.wall_up[0], -self.wall_up[1])
         self.wall_outward_normal = wall.outward_normal
-        self.x_out = container.x_outlet
+        self.x_out = container.x_outlet if bottom is None else float(bottom)
+        #: whether the section at ``x_out`` is the outlet (where forces and fluxes are integrated,
+        #: so the nets must cover it), not the section where a bin solved alone ends
+        self.ends_at_outlet = bottom is None
+        #: the segment as :attr:`granflow.silo.solution.Region.segment` names it (-1: the last)
+        self.region_segment = -1 if index == len(container.segments) - 1 else index
         self.lines = {
             "axis": ((0.0, 0.0), (1.0, 0.0)),
             "wall": wall.line,

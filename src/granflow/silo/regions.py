@@ -77,30 +77,37 @@ def _solve_flat_top(problem: HopperProblem) -> Solution:
     top = _FlatTop(problem, law)
     hopper, boundaries, boundary_psi, n = top.hopper, top.boundaries, top.boundary_psi, top.n
     p_top, psi_top = top.p_top, top.psi_top
-    corner = hopper.top_corner
     data, kind, family = top.surface()
     if kind == "fan":
         return _top_corner_fan(law, hopper, data, boundaries, boundary_psi, family, n)
     if kind == "determinate" and _friction_admits(law, hopper, p_top or 1.0, psi_top):
         return _top_state_to_wall(law, hopper, data, boundaries, psi_top, n)
+    return _lines_from_the_top_corner(top, data)
+
+
+def _lines_from_the_top_corner(top, data) -> Solution:
+    """Region 1 marched from the top surface's data ``data`` with the axis, and the regions below
+    the line that the top corner starts (:func:`_vertex_loop`), down to ``top.hopper.x_out``."""
+    law, hopper, boundaries = top.law, top.hopper, top.boundaries
     left, right = (None, boundaries["axis"]) if data.reversed else (boundaries["axis"], None)
     net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
                 stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
-    regions = [Region(net, left.name if left else "none", right.name if right else "none", data.orientation)]
-    lines, wall_vertex_states = _vertex_loop(top, regions, corner, (p_top, psi_top))
-    return Solution(law, tuple(regions), tuple(lines), boundary_psi["wall"], tuple(wall_vertex_states))
+    regions = [Region(net, left.name if left else "none", right.name if right else "none", data.orientation,
+                      segment=hopper.region_segment)]
+    lines, wall_vertex_states = _vertex_loop(top, regions, hopper.top_corner, (top.p_top, top.psi_top))
+    return Solution(law, tuple(regions), tuple(lines), top.boundary_psi["wall"], tuple(wall_vertex_states))
 
 
 class _FlatTop:
     """What every vertex of a flat-top hopper needs: the law, the top (Rankine) state, the wall
     and axis as boundaries with their ``psi``, the resolution and the surcharge; next to the wall
-    segment ``segment`` (:class:`_Hopper`: the last, the hopper's, by default) in the state
-    ``state`` (the problem's by default)."""
+    segment ``segment`` (:class:`_Hopper`: the last, the hopper's, by default, its regions ending
+    at ``bottom``, the outlet by default) in the state ``state`` (the problem's by default)."""
 
-    def __init__(self, problem: HopperProblem, law, segment=-1, state=None):
+    def __init__(self, problem: HopperProblem, law, segment=-1, state=None, bottom=None):
         self.geo = problem.geometry
         self.law = law
-        hopper = self.hopper = _Hopper(problem, law, segment)
+        hopper = self.hopper = _Hopper(problem, law, segment, bottom)
         state = self.state = problem.state if state is None else state
         self.q0 = problem.surcharge
         self.n = problem.resolution
@@ -175,7 +182,8 @@ def _vertex_loop(top, regions, vertex, plus_state, first="corner"):
             top, k, vertex, on, plus_net, plus_orientation, plus_state, jump, refine, wall_vertex_states)
         line.plus = None  # the line is done: drop its reader of the upstream region
         plus_net.release()
-        regions.append(Region(net, left.name, right.name, orientation, "traced" if traced else "marched"))
+        regions.append(Region(net, left.name, right.name, orientation, "traced" if traced else "marched",
+                              segment=hopper.region_segment))
         lines.append(Line(line, first if k == 2 else on, vertex, line.seed_refinement))
         if line.end_on in ("axis", "wall"):
             end = line.nodes[-1]
