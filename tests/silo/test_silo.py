@@ -332,3 +332,34 @@ def test_the_passive_bin_under_gravity_has_a_saw_tooth_wall_stress_and_stops_at_
     above = np.array([stops[n].transition["sigma_n_above"] for n in (12, 24, 48)])
     assert np.all(np.abs(ends[2] - ends[1]) < np.abs(ends[1] - ends[0]))
     assert abs(above[2] - above[1]) < abs(above[1] - above[0]) < 5e-3 * above[0]
+
+
+def test_a_rough_hopper_wall_in_the_bin_s_domain_of_determinacy_carries_the_bin_s_field():
+    """Filling, theta_w 30, a fully rough wall (phi_w 32 > phi 30), 1 kPa: no characteristic of
+    the bin's field enters the hopper at any point of its wall, and a yield state meets a fully
+    rough wall's friction whatever it is, so the bin's field is the whole field (structure
+    ``continuous``: no line at the transition, the state continuous through it).  The wall rows
+    on both sides of T are the same state on the two normals; the bin wall is fully mobilised, the
+    hopper wall below tan(phi); the vertical balance of the hopper's sections converges (it was
+    first order, 7.7e-3, 3.8e-3, 1.9e-3, while the hopper's row at T was missing from the wall
+    table and the wall integral took the bin wall's normal over its first interval)."""
+    kw = dict(bin_height=2.0, state="filling", phi_w=32.0, theta_w=30.0, surcharge=1000.0)
+    balances = []
+    for n in (12, 24):
+        result = granflow.solve_hopper(resolution=n, **kw)
+        s, w = result.summary, result.wall
+        t = s["transition"]
+        assert t["structure"] == "continuous" and s["discontinuities"] == [] and s["regions"] == 1
+        at = np.flatnonzero(w["x"] == t["x"])
+        assert at.size == 2
+        assert w["sigma_n"][at[0]] == pytest.approx(t["sigma_n_above"], rel=1e-12)
+        assert w["sigma_n"][at[1]] == pytest.approx(t["sigma_n_below"], rel=1e-12)
+        ratio = w["tau"] / w["sigma_n"]
+        mu = math.tan(math.radians(30.0))
+        in_bin = w["x"] > t["x"]
+        np.testing.assert_allclose(ratio[in_bin & (w["sigma_n"] > 0.0)], mu, rtol=1e-10)
+        assert np.all(ratio[~in_bin] <= mu * (1.0 + 1e-12)) and np.all(ratio[~in_bin] >= 0.0)
+        assert float(w["x"].min()) == pytest.approx(s["x_outlet"], rel=1e-12)
+        x_cuts = [s["x_outlet"] + f * (t["x"] - s["x_outlet"]) for f in (0.7, 0.4, 0.1)]
+        balances.append(max(abs(checks.vertical_balance(result, x)) for x in x_cuts))
+    assert balances[1] < 4e-4 and balances[0] / balances[1] > 2.2, balances

@@ -60,6 +60,9 @@ def _solve_silo(problem: HopperProblem, law) -> Solution:
     # "determinate": no characteristic of the bin's wall state enters the hopper from the joint; where
     # that state breaks the hopper wall's friction a discontinuity must leave the joint all the same
     if kind == "determinate" and _friction_admits(law, hopper.hopper, p_plus, psi_bin):
+        whole = _bin_field_to_the_outlet(problem, law, region, hopper, psi_bin, psi_hopper, plus_row)
+        if whole is not None:
+            return whole
         raise NumericalError(
             "the hopper wall lies in the bin's domain of determinacy at the transition (no characteristic of "
             "the bin's wall state enters the hopper, and that state meets the hopper wall's friction): the "
@@ -73,6 +76,41 @@ def _solve_silo(problem: HopperProblem, law) -> Solution:
     return Solution(law, tuple(regions), tuple(lines), psi_hopper, (plus_row,) + tuple(wall_vertex_states),
                     segment_psi=(psi_bin, psi_hopper),
                     transition=_transition_entry(problem, law, joint, lines, plus_row, wall_vertex_states))
+
+
+def _bin_field_to_the_outlet(problem, law, region, hopper, psi_bin, psi_hopper, plus_row):
+    """The silo whose hopper wall lies in the bin's domain of determinacy all the way down: at
+    every point of the hopper wall no characteristic of the bin's field (its net marched past the
+    transition) enters the material and that field meets the hopper wall's friction as an
+    inequality (always on a fully rough wall), so the bin's field is the whole field, as the top
+    state is where it reaches a hopper's wall (:func:`~granflow.silo.regions._top_state_to_wall`):
+    one region, no line, the hopper wall's values read off the net.  ``None`` where some wall
+    point fails either test (a line must then leave the wall there, not built)."""
+    from ..physics import downstream_direction
+
+    geo, view = problem.geometry, hopper.hopper
+    joint = view.top_corner
+    length = math.hypot(joint[0] - view.x_out, joint[1] - geo.container.outlet_corner[1])
+    s = np.linspace(0.0, length, max(2, math.ceil(length * problem.resolution / joint[1])) + 1)
+    wx, wy = joint[0] + s * view.wall_down[0], joint[1] + s * view.wall_down[1]
+    wp, wpsi = TriangulatedField(region.net, name="region 1").many(wx, wy)
+    inside = view.inside((wx[-1], wy[-1]), "wall")
+    for p, psi in zip(wp[1:], wpsi[1:]):
+        entering = any(inside(downstream_direction(psi, law.phi, f, region.orientation)) for f in ("alpha", "beta"))
+        if entering or not _friction_admits(law, view, p, psi):
+            return None
+    wall_points = {"x": wx[1:], "y": wy[1:], "p": wp[1:], "psi": wpsi[1:], "region": np.ones(wx.size - 1, dtype=np.int64)}
+    # the state is continuous through the transition: the wall stresses above and below are its
+    # tractions on the two segments' normals
+    container = geo.container
+    above = float(wall_tractions(plus_row.p, plus_row.psi, container.segments[0].outward_normal, law.phi)[0])
+    below = float(wall_tractions(plus_row.p, plus_row.psi, container.segments[-1].outward_normal, law.phi)[0])
+    transition = {"x": float(joint[0]), "sigma_n_above": above, "sigma_n_below": below,
+                  "ratio": below / above if above > 0.0 else None, "structure": "continuous", "k": None}
+    below_row = replace(plus_row)  # the same state at T, its row on the hopper's segment (the second at T)
+    solution = Solution(law, (region,), (), psi_hopper, (plus_row, below_row), wall_points=wall_points,
+                        segment_psi=(psi_bin, psi_hopper), transition=transition)
+    return solution
 
 
 def _bin_region(problem, top) -> Region:
