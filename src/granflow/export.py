@@ -119,94 +119,55 @@ def _joined(quads, triangles, quad_region, tri_region):
             "triangle_region": cat(tri_region, 0)}
 
 
-def _fan_cells(x, y, quads, triangles):
-    """The cells of a centred fan have two corners at its centre: such a quad is a triangle, and
-    such a triangle has no area (dropped)."""
-    def coincide(cells):
-        nxt = np.roll(cells, -1, axis=1)
-        return (x[cells] == x[nxt]) & (y[cells] == y[nxt])
-
-    same = coincide(quads)
-    fan = same.any(axis=1)
-    if fan.any():
-        rows = quads[fan]
-        keep = np.ones(rows.shape, dtype=bool)
-        keep[np.arange(len(rows)), np.argmax(same[fan], axis=1)] = False
-        triangles = np.concatenate([triangles, rows[keep].reshape(-1, 3)])
-        quads = quads[~fan]
-    if len(triangles):
-        triangles = triangles[~coincide(triangles).any(axis=1)]
-    return quads, triangles
+def _region_nodes(region):
+    """``{region: its node numbers, ascending}`` (one stable sort of the region codes)."""
+    order = np.argsort(region, kind="stable")
+    cuts = np.flatnonzero(np.diff(region[order])) + 1
+    return {int(region[part[0]]): part for part in np.split(order, cuts) if len(part)}
 
 
-def _region_cells(field):
-    """``{region: (quads, triangles)}``, counter-clockwise in the ``(y, x)`` plane."""
-    out = {}
-    x, y = field["x"], field["y"]
-    for region, index in region_indices(field).items():
-        sel = index.nodes
-        a, b = field["alpha_line"][sel].astype(np.int64), field["beta_line"][sel].astype(np.int64)
-        # every cell that has at least one node: the node is one of its four corners (unique on
-        # one integer key per cell, far faster than unique rows)
-        keys = np.unique(np.concatenate([index._key(a - da, b - db) for da, db in _CORNERS]))
-        anchor_a, anchor_b = keys // index.width + index.a0, keys % index.width + index.b0
-        corners = np.column_stack([index.find(anchor_a + da, anchor_b + db) for da, db in _CORNERS])
-        count = (corners >= 0).sum(axis=1)
-        q = corners[count == 4]
-        three = corners[count == 3]
-        t = three[three >= 0].reshape(-1, 3)  # the three present corners, in cyclic order
-        q, t = _fan_cells(x, y, q, t)
-        if _orientation(x, y, q, t) < 0:
-            q, t = q[:, ::-1], t[:, ::-1]
-        out[region] = (q, t)
-    return out
+def _region_cells(field, nodes=None):
+    """``{region: (quads, triangles)}``, counter-clockwise in the ``(y, x)`` plane, built by one
+    compiled pass over each region's nodes (:func:`granflow.net._cells.region_cells`):
+    anchors in ``(a, b)`` order; a fan's quad with two corners at its centre is the triangle of
+    the other three (after the three-corner cells), its triangles without area are dropped; a
+    region whose cells' total area is negative has every cell reversed.  ``nodes``: the
+    :func:`_region_nodes` of the field, if already found."""
+    from .net import _cells
+
+    x, y = (np.ascontiguousarray(field[k], dtype=float) for k in ("x", "y"))
+    a, b = (np.ascontiguousarray(field[k], dtype=np.int64) for k in ("alpha_line", "beta_line"))
+    nodes = _region_nodes(field["region"]) if nodes is None else nodes
+    return {region: _cells.region_cells(x, y, a, b, sel) for region, sel in nodes.items()}
 
 
-def _boundary_loop(cells, points_yx):
-    """The outer boundary of a set of counter-clockwise cells, as one closed list of node numbers.
+def _boundary_loop(cells, nodes, local=None):
+    """The outer boundary of a set of counter-clockwise cells (``(quads, triangles)`` of the
+    region whose node numbers are ``nodes``), as one closed list of node numbers.
 
-    ``None`` if the boundary is not one simple loop (a pinch point, holes).
+    An edge is on the boundary if only one cell has it; the loop starts at the first boundary
+    edge (:func:`granflow.net._cells.boundary_loop`).  ``None`` if the boundary is not one
+    simple loop (a pinch point, holes).  ``local``: an array numbering each node of ``nodes``
+    from 0 (any length covering them), if already made.
     """
-    edges = np.concatenate([np.stack([c, np.roll(c, -1, axis=1)], axis=-1).reshape(-1, 2)
-                            for c in cells if len(c)]) if any(len(c) for c in cells) else np.empty((0, 2), int)
-    if not len(edges):
-        return None
-    # an edge is on the boundary if only one cell has it: count one integer key per edge
-    # (unique rows would sort the pairs lexicographically, several times slower)
-    low, high = np.minimum(edges[:, 0], edges[:, 1]), np.maximum(edges[:, 0], edges[:, 1])
-    keys = low.astype(np.int64) * (int(edges.max()) + 1) + high
-    _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
-    boundary = edges[counts[inverse] == 1]
-    if len(np.unique(boundary[:, 0])) != len(boundary):
-        return None
-    following = dict(zip(boundary[:, 0].tolist(), boundary[:, 1].tolist()))
-    start = int(boundary[0, 0])
-    loop, node = [start], following[start]
-    while node != start:
-        loop.append(node)
-        node = following.get(node)
-        if node is None or len(loop) > len(boundary):
-            return None
-    if len(loop) != len(boundary):  # more than one loop: holes
-        return None
-    return np.array(loop)
+    from .net import _cells
+
+    quads, triangles = (np.ascontiguousarray(c, dtype=np.int64).reshape(-1, w) for c, w in zip(cells, (4, 3)))
+    if local is None:
+        local = np.full(int(np.max(nodes)) + 1 if len(nodes) else 0, -1, dtype=np.int64)
+        local[nodes] = np.arange(len(nodes))
+    loop, ok = _cells.boundary_loop(quads, triangles, local, len(nodes))
+    return loop if ok else None
 
 
 def _distance_to_polyline(points, line):
-    """Distance of each point ``(n, 2)`` to the polyline ``(m, 2)``."""
-    a, b = line[:-1], line[1:]
-    ab = b - a
-    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-    out = np.full(len(points), np.inf)
-    for start in range(0, len(points), 256):  # chunks keep the (points x segments) array small
-        p = points[start:start + 256, None, :]
-        t = np.clip(np.einsum("nmj,mj->nm", p - a[None], ab) / length2, 0.0, 1.0)
-        nearest = a[None] + t[..., None] * ab[None]
-        out[start:start + 256] = np.min(np.hypot(*(p - nearest).transpose(2, 0, 1)), axis=1)
-    return out
+    """Distance of each point ``(n, 2)`` to the polyline ``(m, 2)`` (compiled)."""
+    from .net import _cells
+
+    return _cells.polyline_distance(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(line, dtype=float))
 
 
-def gap_cells(field, cells, line_points):
+def gap_cells(field, cells, line_points, nodes=None, local=None):
     """Triangles closing the gap between a region's cells and its downstream line.
 
     The nodes of a region below its downstream line are not part of the results, so the net's
@@ -225,6 +186,9 @@ def gap_cells(field, cells, line_points):
     line_points : ndarray, shape (m, 2)
         The line's nodes ``(y, x)``, in order along the line; point ``j`` is numbered ``-1 - j``
         in the triangles returned.
+    nodes, local : ndarray, optional
+        The region's node numbers (ascending) and an array numbering them from 0
+        (:func:`_boundary_loop`); found from ``cells`` if not given.
 
     Returns
     -------
@@ -232,32 +196,28 @@ def gap_cells(field, cells, line_points):
         Counter-clockwise triangles; nonnegative entries are node numbers, negative ones line
         points.
     """
-    yx = np.column_stack([field["y"], field["x"]])
-    loop = _boundary_loop(cells, yx)
+    from .net import _cells
+
+    if nodes is None:
+        nodes = np.unique(np.concatenate([np.ravel(c) for c in cells]))
+    loop = _boundary_loop(cells, nodes, local)
     if loop is None or len(line_points) < 2:
         return np.empty((0, 3), np.int64)
-    distance = _distance_to_polyline(yx[loop], line_points)
-    ends = [int(np.argmin(np.hypot(*(yx[loop] - line_points[j]).T))) for j in (0, -1)]
+    L = np.ascontiguousarray(line_points, dtype=float)
+    loop_yx = np.column_stack([field["y"][loop], field["x"][loop]])
+    distance = _distance_to_polyline(loop_yx, L)
+    ends = [int(np.argmin(np.hypot(*(loop_yx - L[j]).T))) for j in (0, -1)]
     arcs = []
     for direction in (1, -1):
         order = np.roll(loop[::direction], -int(np.flatnonzero(loop[::direction] == loop[ends[0]])[0]))
         stop = int(np.flatnonzero(order == loop[ends[1]])[0])
         arcs.append(order[:stop + 1])
     front = min(arcs, key=lambda arc: float(np.mean(distance[np.isin(loop, arc)])))
-    F, L = yx[front], np.asarray(line_points)
-    triangles = []
-    i = j = 0
-    while i < len(F) - 1 or j < len(L) - 1:
-        advance_front = j == len(L) - 1 or (
-            i < len(F) - 1 and np.hypot(*(F[i + 1] - L[j])) <= np.hypot(*(F[i] - L[j + 1])))
-        if advance_front:
-            triangles.append((int(front[i]), int(front[i + 1]), -1 - j))
-            i += 1
-        else:
-            triangles.append((int(front[i]), -1 - (j + 1), -1 - j))
-            j += 1
-    tri = np.array(triangles, dtype=np.int64)
-    corners = np.where(tri[..., None] >= 0, yx[np.maximum(tri, 0)], L[np.maximum(-1 - tri, 0)])
+    F = np.column_stack([field["y"][front], field["x"][front]])
+    tri = _cells.loft(np.ascontiguousarray(front, dtype=np.int64), F, L)
+    at = np.maximum(tri, 0)
+    corners = np.where(tri[..., None] >= 0, np.stack([field["y"][at], field["x"][at]], axis=-1),
+                       L[np.maximum(-1 - tri, 0)])
     rel = corners - corners[:, :1]
     area = 0.5 * (rel[:, 1, 0] * rel[:, 2, 1] - rel[:, 2, 0] * rel[:, 1, 1])
     scale = np.max(np.abs(rel).reshape(len(tri), -1), axis=1) ** 2
@@ -277,16 +237,6 @@ def cell_areas(points_yx, cells):
     yx = yx - yx[:, :1, :]
     y, x = yx[..., 0], yx[..., 1]
     return 0.5 * np.sum(y * np.roll(x, -1, axis=1) - np.roll(y, -1, axis=1) * x, axis=1)
-
-
-def _orientation(x, y, quads, triangles):
-    """+1 if the region's cells run counter-clockwise in the ``(y, x)`` plane, else -1 (by total area)."""
-    yx = np.column_stack([y, x])
-    total = 0.0
-    for cells in (quads, triangles):
-        if len(cells):
-            total += float(np.sum(cell_areas(yx, cells)))
-    return 1.0 if total >= 0.0 else -1.0
 
 
 def _line_count(field):
@@ -334,7 +284,11 @@ def net_mesh(result):
     """
     f = result.field
     count = f["x"].size
-    per_region = _region_cells(f)
+    nodes = _region_nodes(f["region"])
+    per_region = _region_cells(f, nodes)
+    local = np.empty(count, dtype=np.int64)  # each node's number within its region
+    for sel in nodes.values():
+        local[sel] = np.arange(len(sel))
     quads, triangles, quad_region, tri_region = [], [], [], []
     extra = {name: [] for name in ("x", "y", "p", "psi", "u", "v", "region")}
     next_point = count
@@ -347,7 +301,7 @@ def net_mesh(result):
         if f"disc{k}_x" not in f:
             continue
         line_yx = np.column_stack([f[f"disc{k}_y"], f[f"disc{k}_x"]])
-        gap = gap_cells(f, (q, t), line_yx)
+        gap = gap_cells(f, (q, t), line_yx, nodes[region], local)
         if not len(gap):
             continue
         gap = np.where(gap >= 0, gap, next_point + (-1 - gap))
