@@ -129,7 +129,8 @@ def _boundary_code(boundary, name):
     raise TypeError(f"unknown velocity boundary {boundary!r} ({name})")
 
 
-def march_velocity(net, phi, first_u, first_v, left=None, right=None, name="region", axisymmetric=False):
+def march_velocity(net, phi, first_u, first_v, left=None, right=None, name="region", axisymmetric=False,
+                   gradients_at=None):
     """The velocity at every node of ``net`` (flat order), from its first row and boundaries.
 
     Parameters
@@ -146,12 +147,24 @@ def march_velocity(net, phi, first_u, first_v, left=None, right=None, name="regi
         Add the hoop strain rate ``v/y`` to the incompressibility (``y`` the distance from the
         axis): along alpha ``n_beta . dU = [sin(phi) U . grad psi - cos(phi) v/(2y)] ds``, along
         beta ``+ cos(phi) v/(2y)`` (``docs/axisymmetric.md``, section 8).
+    gradients_at : ndarray of bool, optional
+        Also return the velocity gradients at these nodes (NaN at the others), from the fits
+        that give ``grad psi`` (:func:`psi_gradient`): one factorisation per node for ``psi``,
+        ``u`` and ``v``, made generation by generation as the march needs it and kept until the
+        velocity its block reaches is known (:func:`granflow.net._velocity.march_velocity`).
 
     Returns
     -------
     u, v : ndarray
+        And, with ``gradients_at``, ``((u_x, u_y), (v_x, v_y))``.
     """
-    gx, gy = psi_gradient(net)
+    exact = net.stats.get("psi_gradient")  # a net traced in an exact field carries its exact gradient
+    if exact is not None:
+        gx, gy = (np.ascontiguousarray(g, dtype=float) for g in exact)
+    else:
+        gx, gy = np.empty(net.node_count), np.empty(net.node_count)
+    at = np.zeros(net.node_count, dtype=np.bool_) if gradients_at is None else \
+        np.ascontiguousarray(gradients_at, dtype=np.bool_)
     left_kind, left_dir = _boundary_code(left, name)
     right_kind, right_dir = _boundary_code(right, name)
     jump = left if left_kind == 2 else right if right_kind == 2 else None
@@ -166,14 +179,19 @@ def march_velocity(net, phi, first_u, first_v, left=None, right=None, name="regi
     first = int(net.row_start[1])
     u0 = np.broadcast_to(np.asarray(first_u, dtype=float), (first,)).copy()
     v0 = np.broadcast_to(np.asarray(first_v, dtype=float), (first,)).copy()
-    u, v, plus_values, status, k = _velocity.march_velocity(
-        net.x, net.y, net.psi, net.kind, net.row_start, net.row_n0, gx, gy, u0, v0, float(phi),
+    u, v, grad, plus_values, status, k = _velocity.march_velocity(
+        net.x, net.y, net.psi, net.kind, net.row_start, net.row_n0, gx, gy, exact is None, at, u0, v0, float(phi),
         float(net.orientation[0]), float(net.orientation[1]), left_kind, left_dir, right_kind, right_dir, normals,
         *plus, bool(axisymmetric))
+    if status == _codes.GRADIENT_SINGULAR:
+        raise NumericalError(f"cannot fit a node gradient in {net.name}: isolated nodes", net.name,
+                             (net.x[k], net.y[k]))
     if status != _codes.OK:
         from .unitprocess import error_for
 
         raise error_for(status, f"velocity of {name}", (net.x[k], net.y[k]))
     if jump is not None:
         jump.plus_values = plus_values
-    return u, v
+    if gradients_at is None:
+        return u, v
+    return u, v, ((grad[0], grad[1]), (grad[2], grad[3]))

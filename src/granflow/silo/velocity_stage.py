@@ -22,9 +22,10 @@ def _slip(name, hopper_lines):
     return None
 
 
-def _velocity(net, u, v, law: CoulombLaw, geo, vertex=None) -> RegionVelocity:
+def _velocity(net, u, v, gradients, law: CoulombLaw, vertex=None) -> RegionVelocity:
     """A region's velocity ``(u, v)`` at its nodes with ``sigma : D`` and the deformation rate ``|D|``
-    at those in the container of the geometry ``geo`` (NaN at the others: the part of a net beyond the wall's end, which
+    from the velocity ``gradients`` (:func:`granflow.net.velocity.march_velocity`), which are fitted at
+    the nodes in the container only (NaN at the others: the part of a net beyond the wall's end, which
     no result keeps; there, next to a rough wall, the net's lines crowd the most).
 
     Plane: ``sigma : D = sxx u_x + syy v_y + sxy (u_y + v_x)``, ``|D|^2 = u_x^2 + v_y^2 +
@@ -32,10 +33,9 @@ def _velocity(net, u, v, law: CoulombLaw, geo, vertex=None) -> RegionVelocity:
     the Haar-von Karman ``s_hoop`` and ``v/y -> v_y`` on the axis.
     """
     from ..physics import hoop_rate, hoop_stress, stress_power
-    from ..net.velocity import node_gradient
 
     flat = net.flat()
-    (ux, uy), (vx, vy) = node_gradient(net, u, v, at=_inside(geo, net.x, net.y))
+    (ux, uy), (vx, vy) = gradients
     squares = ux ** 2 + vy ** 2 + 0.5 * (uy + vx) ** 2
     if law.axisymmetric:
         rate = hoop_rate(flat["y"], v, vy)
@@ -75,9 +75,10 @@ def _solve_velocity(problem: HopperProblem, solution: Solution) -> Solution:
         u0, v0 = u_r * np.cos(theta), u_r * np.sin(theta)
     else:
         u0, v0 = np.full(row.stop, -speed), np.zeros(row.stop)
-    u, v = march_velocity(net, law.phi, u0, v0, _slip(first.left, hopper_lines), _slip(first.right, hopper_lines),
-                          name="region 1", axisymmetric=law.axisymmetric)
-    regions = [replace(first, velocity=_velocity(net, u, v, law, problem.geometry))]
+    u, v, gradients = march_velocity(net, law.phi, u0, v0, _slip(first.left, hopper_lines),
+                                     _slip(first.right, hopper_lines), name="region 1", axisymmetric=law.axisymmetric,
+                                     gradients_at=_inside(problem.geometry, net.x, net.y))
+    regions = [replace(first, velocity=_velocity(net, u, v, gradients, law))]
     lines = []
     for k, info in enumerate(solution.lines, start=2):
         region = solution.regions[k - 1]
@@ -118,7 +119,8 @@ def _region_velocity(law, hopper, k, info, region, upstream):
     correction = float(n0 @ (up_end - t * w))
     u0[end] += correction * n0[0]
     v0[end] += correction * n0[1]
-    u, v = march_velocity(net, law.phi, u0, v0, left, right, name=f"region {k}", axisymmetric=law.axisymmetric)
+    u, v, gradients = march_velocity(net, law.phi, u0, v0, left, right, name=f"region {k}",
+                                     axisymmetric=law.axisymmetric, gradients_at=_inside(hopper.geo, net.x, net.y))
     upstream.net.release()
     # the side of the line the normal points to: toward the minus side if the seed's far end,
     # on the boundary, lies along it
@@ -134,6 +136,6 @@ def _region_velocity(law, hopper, k, info, region, upstream):
     line_nodes = np.flatnonzero((flat["kind"] == side) & (flat["m"] > 0))
     first_node = np.flatnonzero(flat["m"] == 0)[0 if on_left else -1]
     order = np.concatenate([[first_node], line_nodes[:kept]])
-    velocity = _velocity(net, u, v, law, hopper.geo, (t * w[0], t * w[1]))
+    velocity = _velocity(net, u, v, gradients, law, (t * w[0], t * w[1]))
     return (replace(region, velocity=velocity),
             LineVelocity(bool(normal_into_minus), u_plus, v_plus, u[order], v[order]))
