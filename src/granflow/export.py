@@ -22,20 +22,16 @@ vector ``velocity`` is ``(v, u, 0)`` in ParaView's frame.  Stresses are compress
 as in every output: ``sigma_xx = p - q cos 2psi``, ``sigma_yy = p + q cos 2psi``,
 ``sigma_xy = -q sin 2psi``, ``q = p sin(phi)``.
 
-meshio is imported only when a file is written.
+meshio is not needed to write them (a writer of its own streams the arrays); it reads them back.
 """
 
 from __future__ import annotations
 
 import math
-import threading
-import zlib
-from contextlib import contextmanager
-from functools import partial
-from types import SimpleNamespace
 
 import numpy as np
 
+from ._vtu import write_mesh as _write_mesh
 from .physics import stress_from_p_psi
 
 #: Offsets of the four corners of a net cell from its anchor ``(a, b)``, counter-clockwise in
@@ -282,6 +278,16 @@ def net_mesh(result):
     cells and its downstream line (:func:`gap_cells`).  Cells: the quads and triangles of every
     net, then the gap triangles; cell data ``region``.
     """
+    parts = _mesh_cells(result)
+    data = dict(_point_arrays(result, parts))
+    count, added = parts[0], parts[1]
+    points = np.column_stack([data["y"], data["x"], np.zeros(count + added)])
+    return points, parts[3], data, parts[4]
+
+
+def _mesh_cells(result):
+    """``(count, added, extra, blocks, cell_data)`` of :func:`net_mesh`: the nodes, the line
+    points added after them and their values (``extra``), the cell blocks and their regions."""
     f = result.field
     count = f["x"].size
     nodes = _region_nodes(f["region"])
@@ -304,26 +310,29 @@ def net_mesh(result):
         gap = gap_cells(f, (q, t), line_yx, nodes[region], local)
         if not len(gap):
             continue
-        gap = np.where(gap >= 0, gap, next_point + (-1 - gap))
-        triangles.append(gap)
+        triangles.append(np.where(gap >= 0, gap, next_point + (-1 - gap)))
         tri_region.append(np.full(len(gap), region, dtype=np.int64))
-        m = len(line_yx)
-        extra["x"].append(f[f"disc{k}_x"])
-        extra["y"].append(f[f"disc{k}_y"])
-        extra["p"].append(f[f"disc{k}_p_plus"])
-        extra["psi"].append(f[f"disc{k}_psi_plus"])
-        if "u" in f:
-            extra["u"].append(f[f"disc{k}_u_plus"])
-            extra["v"].append(f[f"disc{k}_v_plus"])
-        extra["region"].append(np.full(m, region, dtype=np.int64))
-        next_point += m
+        for name, key in (("x", "x"), ("y", "y"), ("p", "p_plus"), ("psi", "psi_plus"), ("u", "u_plus"),
+                          ("v", "v_plus")):
+            if name in ("x", "y", "p", "psi") or "u" in f:
+                extra[name].append(f[f"disc{k}_{key}"])
+        extra["region"].append(np.full(len(line_yx), region, dtype=np.int64))
+        next_point += len(line_yx)
     cells = _joined(quads, triangles, quad_region, tri_region)
-    added = next_point - count
-    data = {}
-    for name, values in f.items():
-        values = np.asarray(values)
-        if values.shape != (count,):
-            continue
+    blocks = [(kind, cells[kind]) for kind in ("quad", "triangle") if len(cells[kind])]
+    return count, next_point - count, extra, blocks, {"region": [cells[f"{kind}_region"] for kind, _ in blocks]}
+
+
+def _point_arrays(result, parts, skip=()):
+    """The point data of :func:`net_mesh` one array at a time, ``(name, values)`` in the file's
+    order (those named in ``skip`` not made): the arrays of ``field.npz`` with one value per
+    node, followed by the line points' (:func:`_mesh_cells`), then ``field_index``, the
+    stresses and the vector ``velocity``."""
+    f = result.field
+    count, added, extra = parts[:3]
+
+    def joined(name):
+        values = np.asarray(f[name])
         if values.dtype == bool:
             values = values.astype(np.uint8)
         if name in extra and extra[name]:
@@ -336,77 +345,24 @@ def net_mesh(result):
             more = np.full(added, np.nan)  # work_rate, strain_rate: not defined on a line
         else:
             more = np.full(added, -1, dtype=values.dtype)  # alpha_line, beta_line, generation
-        data[name] = np.concatenate([values, np.asarray(more, dtype=values.dtype)])
-    data["field_index"] = np.concatenate([np.arange(count, dtype=np.int64), np.full(added, -1, np.int64)])
+        return np.concatenate([values, np.asarray(more, dtype=values.dtype)])
+
+    for name, values in f.items():
+        if np.shape(values) == (count,) and name not in skip:
+            yield name, joined(name)
+    yield "field_index", np.concatenate([np.arange(count, dtype=np.int64), np.full(added, -1, np.int64)])
     phi = math.radians(result.inputs["phi"])
-    sxx, syy, sxy = stress_from_p_psi(data["p"], data["psi"], phi)
-    data["sigma_xx"], data["sigma_yy"], data["sigma_xy"] = -sxx, -syy, -sxy  # compression positive
-    if "u" in data:
-        data["velocity"] = np.column_stack([data["v"], data["u"], np.zeros(count + added)])
-    points = np.column_stack([data["y"], data["x"], np.zeros(count + added)])
-    blocks = [(kind, cells[kind]) for kind in ("quad", "triangle") if len(cells[kind])]
-    cell_data = {"region": [cells[f"{kind}_region"] for kind, _ in blocks]}
-    return points, blocks, data, cell_data
+    stresses = stress_from_p_psi(joined("p"), joined("psi"), phi)
+    for name, values in zip(("sigma_xx", "sigma_yy", "sigma_xy"), stresses):
+        yield name, -values  # compression positive
+    del stresses
+    if "u" in f:
+        yield "velocity", np.column_stack([joined("v"), joined("u"), np.zeros(count + added)])
 
 
 #: Point data of ``field.npz`` that ``field.vtu`` leaves out because other arrays hold them:
 #: ``x, y`` are the points, ``u, v`` the vector ``velocity``.
 VTU_DUPLICATES = ("x", "y", "u", "v")
-
-
-def _vtu_array(values):
-    """``values`` in the type ``field.vtu`` stores: float32 floats (the viewing precision; the
-    exact record is ``field.npz``), uint8 flags, int32 integers (the net indices, codes and
-    ``field_index`` are far below 2**31)."""
-    values = np.asarray(values)
-    if values.dtype.kind == "f":
-        return values.astype(np.float32)
-    if values.dtype.kind == "b" or values.dtype == np.uint8:
-        return values.astype(np.uint8)
-    return values.astype(np.int32)
-
-
-def _vtu_cells(blocks, points):
-    """Cell blocks with the narrowest connectivity type the points allow (int32 below 2**31)."""
-    kind = np.int32 if len(points) < 2**31 else np.int64
-    return [(name, np.asarray(cells, dtype=kind)) for name, cells in blocks]
-
-
-#: zlib level of the ParaView files.  Measured on the arrays of a default run's ``field.vtu``
-#: (12.0 MB float32): level 1 gives 4.68 MB in 0.15 s, the default 6 4.57 MB in 0.48 s, 9
-#: 4.56 MB in 1.38 s: level 1 keeps the write fast for 2.5 % more bytes.
-ZLIB_LEVEL = 1
-_ZLIB_LOCK = threading.Lock()
-
-
-@contextmanager
-def _zlib_level(level):
-    """meshio compresses at zlib's default level (6) and takes no level: for the duration of a
-    write its module's ``zlib`` is one whose ``compress`` has ``level`` (the lock keeps threads
-    of one process, dask workers', from restoring each other's swap); a meshio without that
-    module attribute keeps its default."""
-    import meshio.vtu._vtu as vtu
-
-    with _ZLIB_LOCK:
-        original = getattr(vtu, "zlib", None)
-        if original is not zlib:
-            yield
-            return
-        vtu.zlib = SimpleNamespace(compress=partial(zlib.compress, level=level), decompress=zlib.decompress)
-        try:
-            yield
-        finally:
-            vtu.zlib = original
-
-
-def _write_mesh(path, points, blocks, point_data, cell_data):
-    import meshio
-
-    mesh = meshio.Mesh(_vtu_array(points), _vtu_cells(blocks, points),
-                       point_data={k: _vtu_array(v) for k, v in point_data.items()},
-                       cell_data={k: [_vtu_array(c) for c in v] for k, v in cell_data.items()})
-    with _zlib_level(ZLIB_LEVEL):
-        mesh.write(path, file_format="vtu", compression="zlib")
 
 
 def write_vtu(result, folder, mesh=None):
@@ -435,15 +391,33 @@ def write_vtu(result, folder, mesh=None):
     ``field.npz``.  (Here ``u, v`` stay: each side's are two of the few arrays of a line.)
 
     ``mesh``: the :func:`net_mesh` of ``result`` if already built (it is also what the figures
-    read the fields on).
+    read the fields on); without it the point data are made and written one array at a time
+    (the memory of a large run stays a few arrays above the result's).
     """
-    points, blocks, data, cell_data = mesh if mesh is not None else net_mesh(result)
-    kept = {name: values for name, values in data.items() if name not in VTU_DUPLICATES}
+    if mesh is not None:
+        points, blocks, data, cell_data = mesh
+        kept = ((name, values) for name, values in data.items() if name not in VTU_DUPLICATES)
+    else:
+        parts = _mesh_cells(result)
+        blocks, cell_data = parts[3], parts[4]
+        f = result.field
+
+        def points():
+            return np.column_stack([_joined_line(f, parts, "y"), _joined_line(f, parts, "x"),
+                                    np.zeros(parts[0] + parts[1])])
+
+        kept = _point_arrays(result, parts, skip=VTU_DUPLICATES)
     _write_mesh(f"{folder}/field.vtu", points, blocks, kept, cell_data)
     lines = line_data(result)
     if lines is not None:
         pts, segs, k, line_point_data = lines
         _write_mesh(f"{folder}/disc.vtu", pts, [("line", segs)], line_point_data, {"k": [k]})
+
+
+def _joined_line(f, parts, name):
+    """A coordinate of the nodes, then of the line points added after them (:func:`_mesh_cells`)."""
+    extra = parts[2][name]
+    return np.concatenate([f[name]] + list(extra)) if extra else np.asarray(f[name], dtype=float)
 
 
 class CellInterpolator:

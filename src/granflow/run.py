@@ -70,7 +70,9 @@ def _write_fields(result, staging, figures):
     """``field.npz``, the ParaView files, the figures (if ``figures``) and ``report.html``."""
     # uncompressed: float fields shrink by a third at most, and compression costs 30 times the write
     np.savez(staging / "field.npz", **result.field)
-    mesh = export.net_mesh(result)  # once, for field.vtu and the figures
+    # the cells and point data once, for field.vtu and the figures; without figures field.vtu
+    # makes and writes its arrays one at a time (a large run's memory stays near the result's)
+    mesh = export.net_mesh(result) if figures else None
     export.write_vtu(result, staging, mesh=mesh)
     names = plotting.save_figures(result, staging, mesh=mesh) if figures else []
     report.write_report(result.summary, staging, names)
