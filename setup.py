@@ -22,12 +22,15 @@ from setuptools import setup
 from setuptools.command.build_py import build_py
 
 #: The solves that compile every kernel: discharge (stress and velocity), filling, a fully rough
-#: wall (its Goursat region), a cone (the axisymmetric source terms) and a silo.
+#: wall (its Goursat region), a cone (the axisymmetric source terms) and a silo; and the cells of
+#: field.vtu (granflow.net._cells, compiled when a results folder is written).
 WARM_UP = """
 import granflow
-for inputs in ({}, {"state": "filling"}, {"phi_w": 35.0}, {"geometry": "conical", "top": "radial", "theta_w": 20.0},
-               {"state": "filling", "bin_height": 2.0}):
-    granflow.solve_hopper(resolution=6, **inputs)
+from granflow.export import net_mesh
+results = [granflow.solve_hopper(resolution=6, **inputs) for inputs in (
+    {}, {"state": "filling"}, {"phi_w": 35.0}, {"geometry": "conical", "top": "radial", "theta_w": 20.0},
+    {"state": "filling", "bin_height": 2.0})]
+net_mesh(results[0])  # the default case: cells, and the triangles up to its lines
 """
 
 
