@@ -45,33 +45,66 @@ _VTK_NAMES = {np.dtype(np.float32): "Float32", np.dtype(np.float64): "Float64", 
               np.dtype(np.int64): "Int64", np.dtype(np.uint8): "UInt8"}
 
 
-def _compressed(values, pool):
-    """``values`` as the base64 text of VTK's zlib format: a ``UInt32`` header (number of blocks,
-    block size, size of the last block, each block's compressed size) and the blocks of
-    :data:`ZLIB_BLOCK` bytes, compressed at :data:`ZLIB_LEVEL` (on the threads of ``pool``:
-    zlib runs without the interpreter lock)."""
+#: Bytes of one compression task (64 blocks): enough work per task to keep both cores busy.
+_BATCH = 64 * ZLIB_BLOCK
+
+
+def _batches(parts):
+    """The bytes of the arrays ``parts`` one after the other, in pieces of :data:`_BATCH` (views of
+    a single array; copies where a piece spans two)."""
+    views = [memoryview(np.ascontiguousarray(p)).cast("B") for p in parts]
+    if len(views) == 1:
+        for k in range(0, len(views[0]), _BATCH):
+            yield views[0][k:k + _BATCH]
+        return
+    piece = bytearray()
+    for view in views:
+        pos = 0
+        while pos < len(view):
+            take = min(_BATCH - len(piece), len(view) - pos)
+            piece += view[pos:pos + take]
+            pos += take
+            if len(piece) == _BATCH:
+                yield bytes(piece)
+                piece = bytearray()
+    if piece:
+        yield bytes(piece)
+
+
+def _compress(piece):
+    return [zlib.compress(piece[k:k + ZLIB_BLOCK], ZLIB_LEVEL) for k in range(0, len(piece), ZLIB_BLOCK)]
+
+
+def _compressed(parts, pool):
+    """The arrays ``parts``, one after the other, as the base64 text of VTK's zlib format: a
+    ``UInt32`` header (number of blocks, block size, size of the last block, each block's
+    compressed size) and the blocks of :data:`ZLIB_BLOCK` bytes, compressed at
+    :data:`ZLIB_LEVEL` on the threads of ``pool`` (zlib runs without the interpreter lock), a
+    few pieces in flight at a time."""
     import base64
+    from collections import deque
 
-    data = memoryview(np.ascontiguousarray(values)).cast("B")
-    blocks = -(-len(data) // ZLIB_BLOCK)
-    last = len(data) - (blocks - 1) * ZLIB_BLOCK
-    batch = 64  # blocks per task: enough work per task, both cores busy on any array of size
-    tasks = [data[k * ZLIB_BLOCK:(k + batch) * ZLIB_BLOCK] for k in range(0, blocks, batch)]
-
-    def compress(chunk):
-        return [zlib.compress(chunk[k:k + ZLIB_BLOCK], ZLIB_LEVEL) for k in range(0, len(chunk), ZLIB_BLOCK)]
-
-    parts = [b for done in pool.map(compress, tasks) for b in done]
-    header = np.array([blocks, ZLIB_BLOCK, last] + [len(b) for b in parts], dtype=np.uint32)
-    return base64.b64encode(header.tobytes()) + base64.b64encode(b"".join(parts))
+    size = sum(np.asarray(p).nbytes for p in parts)
+    blocks = -(-size // ZLIB_BLOCK)
+    last = size - (blocks - 1) * ZLIB_BLOCK
+    done, pending = [], deque()
+    for piece in _batches(parts):
+        pending.append(pool.submit(_compress, piece))
+        if len(pending) > 4:
+            done += pending.popleft().result()
+    while pending:
+        done += pending.popleft().result()
+    header = np.array([blocks, ZLIB_BLOCK, last] + [len(b) for b in done], dtype=np.uint32)
+    return base64.b64encode(header.tobytes()) + base64.b64encode(b"".join(done))
 
 
 def _write_array(fh, name, values, pool):
-    """One ``DataArray`` element, compressed (:func:`_compressed`)."""
-    values = np.asarray(values)
-    components = f' NumberOfComponents="{values.shape[1]}"' if values.ndim == 2 else ""
-    fh.write(f'<DataArray type="{_VTK_NAMES[values.dtype]}" Name="{name}"{components} format="binary">\n'.encode())
-    fh.write(_compressed(values, pool))
+    """One ``DataArray`` element, compressed (:func:`_compressed`); ``values`` an array or a list
+    of arrays of one type written one after the other (the connectivity of several blocks)."""
+    parts = [np.asarray(p) for p in values] if isinstance(values, list) else [np.asarray(values)]
+    components = f' NumberOfComponents="{parts[0].shape[1]}"' if parts[0].ndim == 2 else ""
+    fh.write(f'<DataArray type="{_VTK_NAMES[parts[0].dtype]}" Name="{name}"{components} format="binary">\n'.encode())
+    fh.write(_compressed(parts, pool))
     fh.write(b"\n</DataArray>\n")
 
 
@@ -88,8 +121,11 @@ def write_mesh(path, points, blocks, point_data, cell_data):
     from ._version import __version__
 
     points = vtu_array(points() if callable(points) else points)
-    cells = vtu_cells(blocks, points)
-    total = sum(len(c) for _, c in cells)
+    kind = np.int32 if len(points) < 2**31 else np.int64
+    # each block's cells an array or a list of arrays (its pieces, e.g. one per region)
+    pieces = [(name, [np.asarray(c, dtype=kind) for c in (cells if isinstance(cells, list) else [cells])])
+              for name, cells in blocks]
+    total = sum(len(c) for _, block in pieces for c in block)
     items = point_data.items() if hasattr(point_data, "items") else point_data
     with open(path, "wb") as fh, ThreadPoolExecutor(max_workers=2) as pool:
         fh.write(b'<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian" '
@@ -97,20 +133,23 @@ def write_mesh(path, points, blocks, point_data, cell_data):
         fh.write(f"<!--This file was created by granflow {__version__}-->\n<UnstructuredGrid>\n"
                  f'<Piece NumberOfPoints="{len(points)}" NumberOfCells="{total}">\n<Points>\n'.encode())
         _write_array(fh, "Points", points, pool)
-        fh.write(b"</Points>\n<Cells>\n")
-        kind = cells[0][1].dtype if cells else np.int32
-        _write_array(fh, "connectivity", np.concatenate([c.ravel() for _, c in cells]).astype(kind), pool)
-        ends = np.cumsum([len(c) * c.shape[1] for _, c in cells])
-        offsets = [start + c.shape[1] * np.arange(1, len(c) + 1, dtype=kind)
-                   for start, (_, c) in zip(np.concatenate([[0], ends[:-1]]), cells)]
-        _write_array(fh, "offsets", np.concatenate(offsets).astype(kind), pool)
-        _write_array(fh, "types", np.concatenate([np.full(len(c), _VTK_TYPES[t], dtype=np.int64) for t, c in cells]),
-                     pool)
-        fh.write(b"</Cells>\n<PointData>\n")
         del points
+        fh.write(b"</Points>\n<Cells>\n")
+        flat = [c for _, block in pieces for c in block if len(c)]
+        _write_array(fh, "connectivity", [c.ravel() for c in flat], pool)
+        ends = np.cumsum([c.size for c in flat])
+        offsets = [start + c.shape[1] * np.arange(1, len(c) + 1, dtype=kind)
+                   for start, c in zip(np.concatenate([[0], ends[:-1]]).astype(kind), flat)]
+        _write_array(fh, "offsets", offsets, pool)
+        del offsets
+        _write_array(fh, "types", [np.full(len(c), _VTK_TYPES[name], dtype=np.int64) for name, block in pieces
+                                   for c in block if len(c)], pool)
+        del pieces, flat
+        fh.write(b"</Cells>\n<PointData>\n")
         for name, values in items:
             _write_array(fh, name, vtu_array(values), pool)
         fh.write(b"</PointData>\n<CellData>\n")
-        for name, values in cell_data.items():
-            _write_array(fh, name, np.concatenate([vtu_array(v) for v in values]), pool)
+        for name, values in cell_data.items():  # per block, an array or a list of pieces
+            _write_array(fh, name, [vtu_array(p) for v in values for p in (v if isinstance(v, list) else [v])
+                                    if len(p)], pool)
         fh.write(b"</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n")

@@ -132,7 +132,8 @@ def _region_cells(field, nodes=None):
     from .net import _cells
 
     x, y = (np.ascontiguousarray(field[k], dtype=float) for k in ("x", "y"))
-    a, b = (np.ascontiguousarray(field[k], dtype=np.int64) for k in ("alpha_line", "beta_line"))
+    # the net indices in their own type (int32 in a result): no int64 copy of them
+    a, b = (np.ascontiguousarray(field[k]) for k in ("alpha_line", "beta_line"))
     nodes = _region_nodes(field["region"]) if nodes is None else nodes
     return {region: _cells.region_cells(x, y, a, b, sel) for region, sel in nodes.items()}
 
@@ -150,7 +151,7 @@ def _boundary_loop(cells, nodes, local=None):
 
     quads, triangles = (np.ascontiguousarray(c, dtype=np.int64).reshape(-1, w) for c, w in zip(cells, (4, 3)))
     if local is None:
-        local = np.full(int(np.max(nodes)) + 1 if len(nodes) else 0, -1, dtype=np.int64)
+        local = np.full(int(np.max(nodes)) + 1 if len(nodes) else 0, -1, dtype=np.int32)
         local[nodes] = np.arange(len(nodes))
     loop, ok = _cells.boundary_loop(quads, triangles, local, len(nodes))
     return loop if ok else None
@@ -282,27 +283,32 @@ def net_mesh(result):
     data = dict(_point_arrays(result, parts))
     count, added = parts[0], parts[1]
     points = np.column_stack([data["y"], data["x"], np.zeros(count + added)])
-    return points, parts[3], data, parts[4]
+    blocks = [(kind, np.concatenate(cells)) for kind, cells in parts[3]]
+    return points, blocks, data, {"region": [np.concatenate(r).astype(np.int64) for r in parts[4]["region"]]}
 
 
 def _mesh_cells(result):
     """``(count, added, extra, blocks, cell_data)`` of :func:`net_mesh`: the nodes, the line
-    points added after them and their values (``extra``), the cell blocks and their regions."""
+    points added after them and their values (``extra``), the cell blocks and their regions
+    (each block's cells and regions a list of pieces, one per region and gap: never joined
+    when streamed to field.vtu)."""
     f = result.field
     count = f["x"].size
     nodes = _region_nodes(f["region"])
     per_region = _region_cells(f, nodes)
-    local = np.empty(count, dtype=np.int64)  # each node's number within its region
+    local = np.empty(count, dtype=np.int32 if count < 2**31 else np.int64)  # each node's number in its region
     for sel in nodes.values():
         local[sel] = np.arange(len(sel))
     quads, triangles, quad_region, tri_region = [], [], [], []
     extra = {name: [] for name in ("x", "y", "p", "psi", "u", "v", "region")}
     next_point = count
+    narrow = np.int32 if count < 2**31 else np.int64  # field.vtu's connectivity type
     for region, (q, t) in per_region.items():
+        q, t = q.astype(narrow), t.astype(narrow)
         quads.append(q)
-        quad_region.append(np.full(len(q), region, dtype=np.int64))
+        quad_region.append(np.full(len(q), region, dtype=np.int32))
         triangles.append(t)
-        tri_region.append(np.full(len(t), region, dtype=np.int64))
+        tri_region.append(np.full(len(t), region, dtype=np.int32))
         k = region  # region k's downstream line is line k
         if f"disc{k}_x" not in f:
             continue
@@ -310,24 +316,27 @@ def _mesh_cells(result):
         gap = gap_cells(f, (q, t), line_yx, nodes[region], local)
         if not len(gap):
             continue
-        triangles.append(np.where(gap >= 0, gap, next_point + (-1 - gap)))
-        tri_region.append(np.full(len(gap), region, dtype=np.int64))
+        triangles.append(np.where(gap >= 0, gap, next_point + (-1 - gap)).astype(narrow))
+        tri_region.append(np.full(len(gap), region, dtype=np.int32))
         for name, key in (("x", "x"), ("y", "y"), ("p", "p_plus"), ("psi", "psi_plus"), ("u", "u_plus"),
                           ("v", "v_plus")):
             if name in ("x", "y", "p", "psi") or "u" in f:
                 extra[name].append(f[f"disc{k}_{key}"])
         extra["region"].append(np.full(len(line_yx), region, dtype=np.int64))
         next_point += len(line_yx)
-    cells = _joined(quads, triangles, quad_region, tri_region)
-    blocks = [(kind, cells[kind]) for kind in ("quad", "triangle") if len(cells[kind])]
-    return count, next_point - count, extra, blocks, {"region": [cells[f"{kind}_region"] for kind, _ in blocks]}
+    kept = [(kind, cells, regions) for kind, cells, regions in (("quad", quads, quad_region),
+                                                                ("triangle", triangles, tri_region))
+            if sum(len(c) for c in cells)]
+    return (count, next_point - count, extra, [(kind, cells) for kind, cells, _ in kept],
+            {"region": [regions for _, _, regions in kept]})
 
 
-def _point_arrays(result, parts, skip=()):
+def _point_arrays(result, parts, skip=(), dtype=None):
     """The point data of :func:`net_mesh` one array at a time, ``(name, values)`` in the file's
     order (those named in ``skip`` not made): the arrays of ``field.npz`` with one value per
     node, followed by the line points' (:func:`_mesh_cells`), then ``field_index``, the
-    stresses and the vector ``velocity``."""
+    stresses and the vector ``velocity``; ``dtype`` (float32 for field.vtu) the type the
+    stresses and the velocity are made in, by default float64."""
     f = result.field
     count, added, extra = parts[:3]
 
@@ -352,12 +361,21 @@ def _point_arrays(result, parts, skip=()):
             yield name, joined(name)
     yield "field_index", np.concatenate([np.arange(count, dtype=np.int64), np.full(added, -1, np.int64)])
     phi = math.radians(result.inputs["phi"])
-    stresses = stress_from_p_psi(joined("p"), joined("psi"), phi)
+    p, psi = joined("p"), joined("psi")
+    if dtype is None:
+        stresses = stress_from_p_psi(p, psi, phi)
+    else:  # in pieces, straight into the file's type: three arrays of it, not of float64
+        stresses = np.empty((3, p.size), dtype=dtype)
+        for k in range(0, p.size, 1 << 20):
+            stresses[:, k:k + (1 << 20)] = stress_from_p_psi(p[k:k + (1 << 20)], psi[k:k + (1 << 20)], phi)
+    del p, psi
     for name, values in zip(("sigma_xx", "sigma_yy", "sigma_xy"), stresses):
         yield name, -values  # compression positive
     del stresses
     if "u" in f:
-        yield "velocity", np.column_stack([joined("v"), joined("u"), np.zeros(count + added)])
+        velocity = np.zeros((count + added, 3), dtype=dtype or float)
+        velocity[:, 0], velocity[:, 1] = joined("v"), joined("u")
+        yield "velocity", velocity
 
 
 #: Point data of ``field.npz`` that ``field.vtu`` leaves out because other arrays hold them:
@@ -403,10 +421,11 @@ def write_vtu(result, folder, mesh=None):
         f = result.field
 
         def points():
-            return np.column_stack([_joined_line(f, parts, "y"), _joined_line(f, parts, "x"),
-                                    np.zeros(parts[0] + parts[1])])
+            out = np.zeros((parts[0] + parts[1], 3), dtype=np.float32)  # the file's type, made in place
+            out[:, 0], out[:, 1] = _joined_line(f, parts, "y"), _joined_line(f, parts, "x")
+            return out
 
-        kept = _point_arrays(result, parts, skip=VTU_DUPLICATES)
+        kept = _point_arrays(result, parts, skip=VTU_DUPLICATES, dtype=np.float32)
     _write_mesh(f"{folder}/field.vtu", points, blocks, kept, cell_data)
     lines = line_data(result)
     if lines is not None:
