@@ -15,7 +15,9 @@ Figures (medians of ``repeat`` runs, more for runs shorter than :data:`MIN_TIMED
   ``conical_within_2x`` says whether every ratio is at most 2 (the issue's budget);
 * ``peak_memory_bytes`` -- the peak resident memory of a fresh process during the largest
   flat-top run less its resident memory just before (after a small warm-up run: imports and
-  compiled kernels are the fixed overhead), with ``peak_memory_bytes_per_node``;
+  compiled kernels are the fixed overhead), with ``peak_memory_bytes_per_node``, and
+  ``peak_memory_write_bytes_per_node`` the same once the results folder is written too (no
+  figures: solve, velocity, assembly and files);
 * ``help_seconds`` -- wall time of a fresh ``granflow --help`` process (start-up);
 * ``fresh_hopper_seconds`` -- wall time of a fresh ``granflow hopper --no-figures`` process
   (default case; the kernels' compilation is cached on disk by then);
@@ -80,27 +82,35 @@ def _process_seconds(args, repeat):
 # high-water mark of this process's own memory map: getrusage's ru_maxrss would carry over the
 # parent's resident set from before the exec (Linux keeps the larger of the two), so a bench
 # that had already run large cases measured twice the true figure.
+# The same after writing the results folder without figures (solve and files, as
+# ``granflow hopper --no-figures`` runs them).
 _MEMORY_PROBE = """
-import json, sys
+import json, sys, tempfile
 from granflow.silo import solve_hopper
 from granflow.problem import HopperProblem
+from granflow.run import save
 
 def status_kib(key):
     with open("/proc/self/status") as f:
         return next(int(line.split()[1]) for line in f if line.startswith(key + ":"))
 
-solve_hopper(HopperProblem(resolution=int(sys.argv[2])))  # imports, kernels, caches
-before = status_kib("VmRSS")
-solve_hopper(HopperProblem(resolution=int(sys.argv[1])))
-print(json.dumps({"kib": max(status_kib("VmHWM") - before, 0)}))
+with tempfile.TemporaryDirectory() as folder:
+    save(solve_hopper(HopperProblem(resolution=int(sys.argv[2]))), folder + "/warm", figures=False)  # imports, kernels
+    before = status_kib("VmRSS")
+    result = solve_hopper(HopperProblem(resolution=int(sys.argv[1])))
+    solved = status_kib("VmHWM")
+    save(result, folder + "/run", figures=False)
+    print(json.dumps({"kib": max(solved - before, 0), "write_kib": max(status_kib("VmHWM") - before, 0)}))
 """
 
 
 def _peak_memory(resolution, warm_resolution):
-    """Growth of the peak resident set (bytes) of a fresh process solving the hopper at ``resolution``."""
+    """Growth of the peak resident set (bytes) of a fresh process solving the hopper at ``resolution``,
+    and the same once it has written the results folder (without figures)."""
     out = subprocess.run([sys.executable, "-c", _MEMORY_PROBE, str(resolution), str(warm_resolution)], check=True,
                          capture_output=True, text=True)
-    return 1024 * json.loads(out.stdout.strip().splitlines()[-1])["kib"]
+    found = json.loads(out.stdout.strip().splitlines()[-1])
+    return 1024 * found["kib"], 1024 * found["write_kib"]
 
 
 def _folder_bytes(folder):
@@ -228,9 +238,10 @@ def run_benchmark(repeat=3, flat_resolutions=None, radial_resolutions=None, thro
     figures["conical"] = _conical_runs(flat_resolutions, repeat)
     figures["conical_within_2x"] = all(r["ratio"] <= 2.0 for r in figures["conical"])
     runs = figures["hopper"]
-    memory = _peak_memory(runs[-1]["resolution"], flat_resolutions[0])
+    memory, written = _peak_memory(runs[-1]["resolution"], flat_resolutions[0])
     figures["peak_memory_bytes"] = memory
     figures["peak_memory_bytes_per_node"] = memory / runs[-1]["nodes"]
+    figures["peak_memory_write_bytes_per_node"] = written / runs[-1]["nodes"]
     figures["help_seconds"] = _process_seconds(["--help"], repeat)
     with tempfile.TemporaryDirectory() as folder:
         figures["fresh_hopper_seconds"] = _process_seconds(["hopper", "--no-figures", "--out", f"{folder}/run"], repeat)

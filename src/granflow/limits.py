@@ -7,9 +7,11 @@ parameter) before anything large is allocated or written.
 **Memory of a run.**  The net has about ``c * resolution**2`` nodes, where ``c`` depends on the
 geometry (the number of regions the lines cut the hopper into, and the corner region of a rough
 free surface, traced on a ``granflow.silo.regions.TRACE_REFINE`` times finer seed), and the peak memory is
-about a fixed number of bytes per node (measured with ``ru_maxrss``, less the memory before the
-solve; default case at resolution 192, 7.9 M nodes: 199 bytes/node to solve, 572 to solve and
-write the results folder; rough free surface, ``phi_w = 35`` at 48, 1.5 M nodes: 314 and 651).
+about a fixed number of bytes per node (the peak resident memory, less the memory before the
+solve; default case at resolution 96, 2.0 M nodes: 186 bytes/node to solve, 253 to solve and
+write the results folder without figures; rough free surface, ``phi_w = 35`` at 48, 1.5 M nodes:
+274 and 298; resolution 192, 8.0 M nodes, the whole ``granflow hopper --no-figures`` process
+measured with ``/usr/bin/time -v``: docs/cli.md).
 ``c`` is measured, not guessed: the same problem is solved at :data:`ESTIMATE_RESOLUTION` and
 its node count scaled by ``(resolution / ESTIMATE_RESOLUTION)**2`` (nodes per ``resolution**2``
 fall slightly as the net is refined, 225 -> 215 from 12 to 192 in the default case, so the
@@ -39,11 +41,12 @@ from dataclasses import dataclass
 
 from .errors import ParameterError
 
-#: Peak bytes per node of a solve (measured 199-314), with a margin.
+#: Peak bytes per node of a solve (measured 186-274), with a margin.
 BYTES_PER_NODE_SOLVE = 350
-#: Peak bytes per node of a solve followed by writing the results folder (measured 572-651; the
-#: figures add nothing measurable: they are drawn on regular grids).
-BYTES_PER_NODE_WRITE = 700
+#: Peak bytes per node of a solve followed by writing the results folder (measured 253-298:
+#: field.vtu is written one array at a time, granflow.export), with a margin (the allocator
+#: keeps some of what was freed).
+BYTES_PER_NODE_WRITE = 400
 #: Memory kept free for what does not grow with the nodes (modules imported to write, buffers).
 FIXED_BYTES = 300 * 2**20
 #: The coarse resolution of the pre-solve that measures the node count of a geometry.

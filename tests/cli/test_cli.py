@@ -162,6 +162,8 @@ def test_benchmark_reports_its_figures():
     assert figures["conical_within_2x"] == all(r["ratio"] <= 2.0 for r in conical)
     # the resolution-24 run needs tens of megabytes more than the resolution-6 warm-up
     assert figures["peak_memory_bytes"] > 1e6
+    # writing the folder adds to the solve's peak, never takes from it
+    assert figures["peak_memory_write_bytes_per_node"] >= figures["peak_memory_bytes_per_node"] > 0
 
 
 def test_region_that_cannot_be_built_exits_1_and_writes_nothing(tmp_path, monkeypatch, capsys):

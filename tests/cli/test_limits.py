@@ -69,7 +69,7 @@ def test_the_largest_resolution_named_is_the_largest_that_passes(monkeypatch):
 def test_the_memory_model_is_from_above(tmp_path):
     """The estimate of a run that solves and writes its folder is at least its measured peak
     (the resident set's high-water mark less the resident set before the solve; measured 744
-    bytes/node at resolution 48 with the fixed part, against the model's 300 MiB + 700
+    bytes/node at resolution 48 with the fixed part, against the model's 300 MiB + 400
     bytes/node).  The high-water mark is reset first (Linux ``/proc/self/clear_refs``): a
     compilation of the kernels in the warm-up would otherwise hide the run's peak under its own."""
     if not os.path.exists("/proc/self/clear_refs"):
