@@ -75,36 +75,49 @@ def _compress(piece):
     return [zlib.compress(piece[k:k + ZLIB_BLOCK], ZLIB_LEVEL) for k in range(0, len(piece), ZLIB_BLOCK)]
 
 
-def _compressed(parts, pool):
-    """The arrays ``parts``, one after the other, as the base64 text of VTK's zlib format: a
-    ``UInt32`` header (number of blocks, block size, size of the last block, each block's
+def _write_compressed(fh, parts, pool):
+    """The arrays ``parts``, one after the other, in VTK's zlib format as base64 text into ``fh``:
+    a ``UInt32`` header (number of blocks, block size, size of the last block, each block's
     compressed size) and the blocks of :data:`ZLIB_BLOCK` bytes, compressed at
     :data:`ZLIB_LEVEL` on the threads of ``pool`` (zlib runs without the interpreter lock), a
-    few pieces in flight at a time."""
+    few pieces in flight at a time.  The blocks are encoded as they are written (in runs of a
+    multiple of three bytes, so that the text is that of the whole): only the compressed bytes of
+    the array are held, never a copy of them or their text."""
     import base64
     from collections import deque
 
     size = sum(np.asarray(p).nbytes for p in parts)
     blocks = -(-size // ZLIB_BLOCK)
     last = size - (blocks - 1) * ZLIB_BLOCK
-    done, pending = [], deque()
+    done, pending = deque(), deque()
     for piece in _batches(parts):
         pending.append(pool.submit(_compress, piece))
         if len(pending) > 4:
-            done += pending.popleft().result()
+            done.extend(pending.popleft().result())
     while pending:
-        done += pending.popleft().result()
+        done.extend(pending.popleft().result())
     header = np.array([blocks, ZLIB_BLOCK, last] + [len(b) for b in done], dtype=np.uint32)
-    return base64.b64encode(header.tobytes()) + base64.b64encode(b"".join(done))
+    fh.write(base64.b64encode(header.tobytes()))
+    carry = b""
+    while done:
+        run = [carry]
+        while done and sum(len(b) for b in run) < _BATCH:
+            run.append(done.popleft())
+        run = b"".join(run)
+        cut = len(run) - len(run) % 3 if done else len(run)
+        fh.write(base64.b64encode(run[:cut]))
+        carry = run[cut:]
+    if carry:
+        fh.write(base64.b64encode(carry))
 
 
 def _write_array(fh, name, values, pool):
-    """One ``DataArray`` element, compressed (:func:`_compressed`); ``values`` an array or a list
+    """One ``DataArray`` element, compressed (:func:`_write_compressed`); ``values`` an array or a list
     of arrays of one type written one after the other (the connectivity of several blocks)."""
     parts = [np.asarray(p) for p in values] if isinstance(values, list) else [np.asarray(values)]
     components = f' NumberOfComponents="{parts[0].shape[1]}"' if parts[0].ndim == 2 else ""
     fh.write(f'<DataArray type="{_VTK_NAMES[parts[0].dtype]}" Name="{name}"{components} format="binary">\n'.encode())
-    fh.write(_compressed(parts, pool))
+    _write_compressed(fh, parts, pool)
     fh.write(b"\n</DataArray>\n")
 
 

@@ -122,20 +122,25 @@ def _region_nodes(region):
     return {int(region[part[0]]): part for part in np.split(order, cuts) if len(part)}
 
 
-def _region_cells(field, nodes=None):
+def _region_cells(field, nodes=None, dtype=None):
     """``{region: (quads, triangles)}``, counter-clockwise in the ``(y, x)`` plane, built by one
     compiled pass over each region's nodes (:func:`granflow.net._cells.region_cells`):
     anchors in ``(a, b)`` order; a fan's quad with two corners at its centre is the triangle of
     the other three (after the three-corner cells), its triangles without area are dropped; a
     region whose cells' total area is negative has every cell reversed.  ``nodes``: the
-    :func:`_region_nodes` of the field, if already found."""
+    :func:`_region_nodes` of the field, if already found; ``dtype``: the integer type of the
+    cells (int64 by default), each region's converted as soon as it is built."""
     from .net import _cells
 
     x, y = (np.ascontiguousarray(field[k], dtype=float) for k in ("x", "y"))
     # the net indices in their own type (int32 in a result): no int64 copy of them
     a, b = (np.ascontiguousarray(field[k]) for k in ("alpha_line", "beta_line"))
     nodes = _region_nodes(field["region"]) if nodes is None else nodes
-    return {region: _cells.region_cells(x, y, a, b, sel) for region, sel in nodes.items()}
+    out = {}
+    for region, sel in nodes.items():
+        cells = _cells.region_cells(x, y, a, b, sel)
+        out[region] = cells if dtype is None else tuple(c.astype(dtype) for c in cells)
+    return out
 
 
 def _boundary_loop(cells, nodes, local=None):
@@ -295,16 +300,15 @@ def _mesh_cells(result):
     f = result.field
     count = f["x"].size
     nodes = _region_nodes(f["region"])
-    per_region = _region_cells(f, nodes)
-    local = np.empty(count, dtype=np.int32 if count < 2**31 else np.int64)  # each node's number in its region
+    narrow = np.int32 if count < 2**31 else np.int64  # field.vtu's connectivity type
+    per_region = _region_cells(f, nodes, narrow)
+    local = np.empty(count, dtype=narrow)  # each node's number in its region
     for sel in nodes.values():
         local[sel] = np.arange(len(sel))
     quads, triangles, quad_region, tri_region = [], [], [], []
     extra = {name: [] for name in ("x", "y", "p", "psi", "u", "v", "region")}
     next_point = count
-    narrow = np.int32 if count < 2**31 else np.int64  # field.vtu's connectivity type
     for region, (q, t) in per_region.items():
-        q, t = q.astype(narrow), t.astype(narrow)
         quads.append(q)
         quad_region.append(np.full(len(q), region, dtype=np.int32))
         triangles.append(t)
@@ -361,16 +365,19 @@ def _point_arrays(result, parts, skip=(), dtype=None):
             yield name, joined(name)
     yield "field_index", np.concatenate([np.arange(count, dtype=np.int64), np.full(added, -1, np.int64)])
     phi = math.radians(result.inputs["phi"])
-    p, psi = joined("p"), joined("psi")
     if dtype is None:
-        stresses = stress_from_p_psi(p, psi, phi)
-    else:  # in pieces, straight into the file's type: three arrays of it, not of float64
-        stresses = np.empty((3, p.size), dtype=dtype)
-        for k in range(0, p.size, 1 << 20):
-            stresses[:, k:k + (1 << 20)] = stress_from_p_psi(p[k:k + (1 << 20)], psi[k:k + (1 << 20)], phi)
-    del p, psi
+        stresses = -np.array(stress_from_p_psi(joined("p"), joined("psi"), phi))  # compression positive
+    else:  # in pieces, straight into the file's type: three arrays of it, no float64 copy of p, psi
+        stresses = np.empty((3, count + added), dtype=dtype)
+        line_p, line_psi = (np.concatenate(extra[k]) if extra[k] else np.empty(0) for k in ("p", "psi"))
+        for start in range(0, count + added, 1 << 20):
+            stop = min(start + (1 << 20), count + added)
+            p = np.concatenate([f["p"][start:stop], line_p[max(start - count, 0):max(stop - count, 0)]])
+            psi = np.concatenate([f["psi"][start:stop], line_psi[max(start - count, 0):max(stop - count, 0)]])
+            stresses[:, start:stop] = stress_from_p_psi(p, psi, phi)
+        np.negative(stresses, out=stresses)  # compression positive
     for name, values in zip(("sigma_xx", "sigma_yy", "sigma_xy"), stresses):
-        yield name, -values  # compression positive
+        yield name, values
     del stresses
     if "u" in f:
         velocity = np.zeros((count + added, 3), dtype=dtype or float)
