@@ -18,7 +18,8 @@ it generation by generation into a :class:`Net`.  Its modules:
 * the compiled kernels (numba, ``cache=True``: compiled on the first run, then loaded from the
   disk cache), grouped by technology: ``_nodes`` (unit processes), ``_line`` (the
   discontinuity node), ``_mesh`` (triangles, point location, interpolation), ``_march`` (the
-  march of one region), ``_velocity`` (node gradients, the velocity march) and ``_codes``
+  march of one region), ``_velocity`` (node gradients, the velocity march), ``_cells`` (the
+  cells of a result's nets, for ``field.vtu``) and ``_codes``
   (their status codes and constants); ``_cache`` gives their disk cache one stamp, the hash of
   all of them (a kernel's cache entry holds the kernels it calls in other modules).
 
