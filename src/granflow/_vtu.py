@@ -121,14 +121,15 @@ def _write_array(fh, name, values, pool):
     fh.write(b"\n</DataArray>\n")
 
 
-def write_mesh(path, points, blocks, point_data, cell_data):
+def write_mesh(path, points, blocks, point_data, cell_data, release=False):
     """An unstructured-grid VTU file (VTK XML, binary, zlib), written array by array: ``points``
     (an array or a function returning it), cell ``blocks`` ``[(type, cells)]``, ``point_data``
     (a mapping or an iterable of ``(name, values)``, each converted by :func:`vtu_array` as it
     is written, so that a generator keeps one array in memory at a time) and ``cell_data``.
 
     The layout is meshio's (which reads it back): ``Points``, then ``Cells`` (``connectivity``,
-    ``offsets``, ``types``), ``PointData``, ``CellData``."""
+    ``offsets``, ``types``), ``PointData``, ``CellData``.  With ``release`` the list ``blocks`` is
+    emptied once the cells are written, so that their arrays are freed before the point data."""
     from concurrent.futures import ThreadPoolExecutor
 
     from ._version import __version__
@@ -139,6 +140,8 @@ def write_mesh(path, points, blocks, point_data, cell_data):
     pieces = [(name, [np.asarray(c, dtype=kind) for c in (cells if isinstance(cells, list) else [cells])])
               for name, cells in blocks]
     total = sum(len(c) for _, block in pieces for c in block)
+    if release:
+        blocks.clear()
     items = point_data.items() if hasattr(point_data, "items") else point_data
     with open(path, "wb") as fh, ThreadPoolExecutor(max_workers=2) as pool:
         fh.write(b'<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian" '

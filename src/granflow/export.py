@@ -370,8 +370,8 @@ def _point_arrays(result, parts, skip=(), dtype=None):
     else:  # in pieces, straight into the file's type: three arrays of it, no float64 copy of p, psi
         stresses = np.empty((3, count + added), dtype=dtype)
         line_p, line_psi = (np.concatenate(extra[k]) if extra[k] else np.empty(0) for k in ("p", "psi"))
-        for start in range(0, count + added, 1 << 20):
-            stop = min(start + (1 << 20), count + added)
+        for start in range(0, count + added, 1 << 16):  # pieces of 64 k nodes: a few MB of temporaries
+            stop = min(start + (1 << 16), count + added)
             p = np.concatenate([f["p"][start:stop], line_p[max(start - count, 0):max(stop - count, 0)]])
             psi = np.concatenate([f["psi"][start:stop], line_psi[max(start - count, 0):max(stop - count, 0)]])
             stresses[:, start:stop] = stress_from_p_psi(p, psi, phi)
@@ -425,6 +425,7 @@ def write_vtu(result, folder, mesh=None):
     else:
         parts = _mesh_cells(result)
         blocks, cell_data = parts[3], parts[4]
+        parts = parts[:3]  # the cells are the writer's to free once written (release=True)
         f = result.field
 
         def points():
@@ -433,7 +434,7 @@ def write_vtu(result, folder, mesh=None):
             return out
 
         kept = _point_arrays(result, parts, skip=VTU_DUPLICATES, dtype=np.float32)
-    _write_mesh(f"{folder}/field.vtu", points, blocks, kept, cell_data)
+    _write_mesh(f"{folder}/field.vtu", points, blocks, kept, cell_data, release=mesh is None)
     lines = line_data(result)
     if lines is not None:
         pts, segs, k, line_point_data = lines
