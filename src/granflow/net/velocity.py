@@ -13,7 +13,9 @@ velocity is marched on the same net, generation by generation, with the same nei
 the stress: every node is a 2x2 linear solve (the field is linear in the prescribed velocity).
 ``grad psi`` comes from a local least-squares quadratic around each node (second order for
 any spacing, at boundaries too), averaged onto each chord.  Both loops are compiled
-(:func:`granflow.net._velocity.node_gradients`, :func:`granflow.net._velocity.march_velocity`).
+(:func:`granflow.net._velocity.node_gradients`, :func:`granflow.net._velocity.march_velocity`);
+the march factors each node's fit once, as it reaches the node, and the same factor gives the
+velocity gradients once the velocity around the node is known (``gradients_at``).
 
 This module computes the field in one region from velocity data on its first row and its
 boundaries (zero normal velocity on a wall or the axis).
