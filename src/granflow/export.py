@@ -22,20 +22,16 @@ vector ``velocity`` is ``(v, u, 0)`` in ParaView's frame.  Stresses are compress
 as in every output: ``sigma_xx = p - q cos 2psi``, ``sigma_yy = p + q cos 2psi``,
 ``sigma_xy = -q sin 2psi``, ``q = p sin(phi)``.
 
-meshio is imported only when a file is written.
+meshio is not needed to write them (a writer of its own streams the arrays); it reads them back.
 """
 
 from __future__ import annotations
 
 import math
-import threading
-import zlib
-from contextlib import contextmanager
-from functools import partial
-from types import SimpleNamespace
 
 import numpy as np
 
+from ._vtu import write_mesh as _write_mesh
 from .physics import stress_from_p_psi
 
 #: Offsets of the four corners of a net cell from its anchor ``(a, b)``, counter-clockwise in
@@ -119,94 +115,61 @@ def _joined(quads, triangles, quad_region, tri_region):
             "triangle_region": cat(tri_region, 0)}
 
 
-def _fan_cells(x, y, quads, triangles):
-    """The cells of a centred fan have two corners at its centre: such a quad is a triangle, and
-    such a triangle has no area (dropped)."""
-    def coincide(cells):
-        nxt = np.roll(cells, -1, axis=1)
-        return (x[cells] == x[nxt]) & (y[cells] == y[nxt])
-
-    same = coincide(quads)
-    fan = same.any(axis=1)
-    if fan.any():
-        rows = quads[fan]
-        keep = np.ones(rows.shape, dtype=bool)
-        keep[np.arange(len(rows)), np.argmax(same[fan], axis=1)] = False
-        triangles = np.concatenate([triangles, rows[keep].reshape(-1, 3)])
-        quads = quads[~fan]
-    if len(triangles):
-        triangles = triangles[~coincide(triangles).any(axis=1)]
-    return quads, triangles
+def _region_nodes(region):
+    """``{region: its node numbers, ascending}`` (one stable sort of the region codes)."""
+    order = np.argsort(region, kind="stable")
+    cuts = np.flatnonzero(np.diff(region[order])) + 1
+    return {int(region[part[0]]): part for part in np.split(order, cuts) if len(part)}
 
 
-def _region_cells(field):
-    """``{region: (quads, triangles)}``, counter-clockwise in the ``(y, x)`` plane."""
+def _region_cells(field, nodes=None, dtype=None):
+    """``{region: (quads, triangles)}``, counter-clockwise in the ``(y, x)`` plane, built by one
+    compiled pass over each region's nodes (:func:`granflow.net._cells.region_cells`):
+    anchors in ``(a, b)`` order; a fan's quad with two corners at its centre is the triangle of
+    the other three (after the three-corner cells), its triangles without area are dropped; a
+    region whose cells' total area is negative has every cell reversed.  ``nodes``: the
+    :func:`_region_nodes` of the field, if already found; ``dtype``: the integer type of the
+    cells (int64 by default), each region's converted as soon as it is built."""
+    from .net import _cells
+
+    x, y = (np.ascontiguousarray(field[k], dtype=float) for k in ("x", "y"))
+    # the net indices in their own type (int32 in a result): no int64 copy of them
+    a, b = (np.ascontiguousarray(field[k]) for k in ("alpha_line", "beta_line"))
+    nodes = _region_nodes(field["region"]) if nodes is None else nodes
     out = {}
-    x, y = field["x"], field["y"]
-    for region, index in region_indices(field).items():
-        sel = index.nodes
-        a, b = field["alpha_line"][sel].astype(np.int64), field["beta_line"][sel].astype(np.int64)
-        # every cell that has at least one node: the node is one of its four corners (unique on
-        # one integer key per cell, far faster than unique rows)
-        keys = np.unique(np.concatenate([index._key(a - da, b - db) for da, db in _CORNERS]))
-        anchor_a, anchor_b = keys // index.width + index.a0, keys % index.width + index.b0
-        corners = np.column_stack([index.find(anchor_a + da, anchor_b + db) for da, db in _CORNERS])
-        count = (corners >= 0).sum(axis=1)
-        q = corners[count == 4]
-        three = corners[count == 3]
-        t = three[three >= 0].reshape(-1, 3)  # the three present corners, in cyclic order
-        q, t = _fan_cells(x, y, q, t)
-        if _orientation(x, y, q, t) < 0:
-            q, t = q[:, ::-1], t[:, ::-1]
-        out[region] = (q, t)
+    for region, sel in nodes.items():
+        cells = _cells.region_cells(x, y, a, b, sel)
+        out[region] = cells if dtype is None else tuple(c.astype(dtype) for c in cells)
     return out
 
 
-def _boundary_loop(cells, points_yx):
-    """The outer boundary of a set of counter-clockwise cells, as one closed list of node numbers.
+def _boundary_loop(cells, nodes, local=None):
+    """The outer boundary of a set of counter-clockwise cells (``(quads, triangles)`` of the
+    region whose node numbers are ``nodes``), as one closed list of node numbers.
 
-    ``None`` if the boundary is not one simple loop (a pinch point, holes).
+    An edge is on the boundary if only one cell has it; the loop starts at the first boundary
+    edge (:func:`granflow.net._cells.boundary_loop`).  ``None`` if the boundary is not one
+    simple loop (a pinch point, holes).  ``local``: an array numbering each node of ``nodes``
+    from 0 (any length covering them), if already made.
     """
-    edges = np.concatenate([np.stack([c, np.roll(c, -1, axis=1)], axis=-1).reshape(-1, 2)
-                            for c in cells if len(c)]) if any(len(c) for c in cells) else np.empty((0, 2), int)
-    if not len(edges):
-        return None
-    # an edge is on the boundary if only one cell has it: count one integer key per edge
-    # (unique rows would sort the pairs lexicographically, several times slower)
-    low, high = np.minimum(edges[:, 0], edges[:, 1]), np.maximum(edges[:, 0], edges[:, 1])
-    keys = low.astype(np.int64) * (int(edges.max()) + 1) + high
-    _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
-    boundary = edges[counts[inverse] == 1]
-    if len(np.unique(boundary[:, 0])) != len(boundary):
-        return None
-    following = dict(zip(boundary[:, 0].tolist(), boundary[:, 1].tolist()))
-    start = int(boundary[0, 0])
-    loop, node = [start], following[start]
-    while node != start:
-        loop.append(node)
-        node = following.get(node)
-        if node is None or len(loop) > len(boundary):
-            return None
-    if len(loop) != len(boundary):  # more than one loop: holes
-        return None
-    return np.array(loop)
+    from .net import _cells
+
+    quads, triangles = (np.ascontiguousarray(c, dtype=np.int64).reshape(-1, w) for c, w in zip(cells, (4, 3)))
+    if local is None:
+        local = np.full(int(np.max(nodes)) + 1 if len(nodes) else 0, -1, dtype=np.int32)
+        local[nodes] = np.arange(len(nodes))
+    loop, ok = _cells.boundary_loop(quads, triangles, local, len(nodes))
+    return loop if ok else None
 
 
 def _distance_to_polyline(points, line):
-    """Distance of each point ``(n, 2)`` to the polyline ``(m, 2)``."""
-    a, b = line[:-1], line[1:]
-    ab = b - a
-    length2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-    out = np.full(len(points), np.inf)
-    for start in range(0, len(points), 256):  # chunks keep the (points x segments) array small
-        p = points[start:start + 256, None, :]
-        t = np.clip(np.einsum("nmj,mj->nm", p - a[None], ab) / length2, 0.0, 1.0)
-        nearest = a[None] + t[..., None] * ab[None]
-        out[start:start + 256] = np.min(np.hypot(*(p - nearest).transpose(2, 0, 1)), axis=1)
-    return out
+    """Distance of each point ``(n, 2)`` to the polyline ``(m, 2)`` (compiled)."""
+    from .net import _cells
+
+    return _cells.polyline_distance(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(line, dtype=float))
 
 
-def gap_cells(field, cells, line_points):
+def gap_cells(field, cells, line_points, nodes=None, local=None):
     """Triangles closing the gap between a region's cells and its downstream line.
 
     The nodes of a region below its downstream line are not part of the results, so the net's
@@ -225,6 +188,9 @@ def gap_cells(field, cells, line_points):
     line_points : ndarray, shape (m, 2)
         The line's nodes ``(y, x)``, in order along the line; point ``j`` is numbered ``-1 - j``
         in the triangles returned.
+    nodes, local : ndarray, optional
+        The region's node numbers (ascending) and an array numbering them from 0
+        (:func:`_boundary_loop`); found from ``cells`` if not given.
 
     Returns
     -------
@@ -232,32 +198,28 @@ def gap_cells(field, cells, line_points):
         Counter-clockwise triangles; nonnegative entries are node numbers, negative ones line
         points.
     """
-    yx = np.column_stack([field["y"], field["x"]])
-    loop = _boundary_loop(cells, yx)
+    from .net import _cells
+
+    if nodes is None:
+        nodes = np.unique(np.concatenate([np.ravel(c) for c in cells]))
+    loop = _boundary_loop(cells, nodes, local)
     if loop is None or len(line_points) < 2:
         return np.empty((0, 3), np.int64)
-    distance = _distance_to_polyline(yx[loop], line_points)
-    ends = [int(np.argmin(np.hypot(*(yx[loop] - line_points[j]).T))) for j in (0, -1)]
+    L = np.ascontiguousarray(line_points, dtype=float)
+    loop_yx = np.column_stack([field["y"][loop], field["x"][loop]])
+    distance = _distance_to_polyline(loop_yx, L)
+    ends = [int(np.argmin(np.hypot(*(loop_yx - L[j]).T))) for j in (0, -1)]
     arcs = []
     for direction in (1, -1):
         order = np.roll(loop[::direction], -int(np.flatnonzero(loop[::direction] == loop[ends[0]])[0]))
         stop = int(np.flatnonzero(order == loop[ends[1]])[0])
         arcs.append(order[:stop + 1])
     front = min(arcs, key=lambda arc: float(np.mean(distance[np.isin(loop, arc)])))
-    F, L = yx[front], np.asarray(line_points)
-    triangles = []
-    i = j = 0
-    while i < len(F) - 1 or j < len(L) - 1:
-        advance_front = j == len(L) - 1 or (
-            i < len(F) - 1 and np.hypot(*(F[i + 1] - L[j])) <= np.hypot(*(F[i] - L[j + 1])))
-        if advance_front:
-            triangles.append((int(front[i]), int(front[i + 1]), -1 - j))
-            i += 1
-        else:
-            triangles.append((int(front[i]), -1 - (j + 1), -1 - j))
-            j += 1
-    tri = np.array(triangles, dtype=np.int64)
-    corners = np.where(tri[..., None] >= 0, yx[np.maximum(tri, 0)], L[np.maximum(-1 - tri, 0)])
+    F = np.column_stack([field["y"][front], field["x"][front]])
+    tri = _cells.loft(np.ascontiguousarray(front, dtype=np.int64), F, L)
+    at = np.maximum(tri, 0)
+    corners = np.where(tri[..., None] >= 0, np.stack([field["y"][at], field["x"][at]], axis=-1),
+                       L[np.maximum(-1 - tri, 0)])
     rel = corners - corners[:, :1]
     area = 0.5 * (rel[:, 1, 0] * rel[:, 2, 1] - rel[:, 2, 0] * rel[:, 1, 1])
     scale = np.max(np.abs(rel).reshape(len(tri), -1), axis=1) ** 2
@@ -277,16 +239,6 @@ def cell_areas(points_yx, cells):
     yx = yx - yx[:, :1, :]
     y, x = yx[..., 0], yx[..., 1]
     return 0.5 * np.sum(y * np.roll(x, -1, axis=1) - np.roll(y, -1, axis=1) * x, axis=1)
-
-
-def _orientation(x, y, quads, triangles):
-    """+1 if the region's cells run counter-clockwise in the ``(y, x)`` plane, else -1 (by total area)."""
-    yx = np.column_stack([y, x])
-    total = 0.0
-    for cells in (quads, triangles):
-        if len(cells):
-            total += float(np.sum(cell_areas(yx, cells)))
-    return 1.0 if total >= 0.0 else -1.0
 
 
 def _line_count(field):
@@ -332,44 +284,68 @@ def net_mesh(result):
     cells and its downstream line (:func:`gap_cells`).  Cells: the quads and triangles of every
     net, then the gap triangles; cell data ``region``.
     """
+    parts = _mesh_cells(result)
+    data = dict(_point_arrays(result, parts))
+    count, added = parts[0], parts[1]
+    points = np.column_stack([data["y"], data["x"], np.zeros(count + added)])
+    blocks = [(kind, np.concatenate(cells)) for kind, cells in parts[3]]
+    return points, blocks, data, {"region": [np.concatenate(r).astype(np.int64) for r in parts[4]["region"]]}
+
+
+def _mesh_cells(result):
+    """``(count, added, extra, blocks, cell_data)`` of :func:`net_mesh`: the nodes, the line
+    points added after them and their values (``extra``), the cell blocks and their regions
+    (each block's cells and regions a list of pieces, one per region and gap: never joined
+    when streamed to field.vtu)."""
     f = result.field
     count = f["x"].size
-    per_region = _region_cells(f)
+    nodes = _region_nodes(f["region"])
+    narrow = np.int32 if count < 2**31 else np.int64  # field.vtu's connectivity type
+    per_region = _region_cells(f, nodes, narrow)
+    local = np.empty(count, dtype=narrow)  # each node's number in its region
+    for sel in nodes.values():
+        local[sel] = np.arange(len(sel))
     quads, triangles, quad_region, tri_region = [], [], [], []
     extra = {name: [] for name in ("x", "y", "p", "psi", "u", "v", "region")}
     next_point = count
     for region, (q, t) in per_region.items():
         quads.append(q)
-        quad_region.append(np.full(len(q), region, dtype=np.int64))
+        quad_region.append(np.full(len(q), region, dtype=np.int32))
         triangles.append(t)
-        tri_region.append(np.full(len(t), region, dtype=np.int64))
+        tri_region.append(np.full(len(t), region, dtype=np.int32))
         k = region  # region k's downstream line is line k
         if f"disc{k}_x" not in f:
             continue
         line_yx = np.column_stack([f[f"disc{k}_y"], f[f"disc{k}_x"]])
-        gap = gap_cells(f, (q, t), line_yx)
+        gap = gap_cells(f, (q, t), line_yx, nodes[region], local)
         if not len(gap):
             continue
-        gap = np.where(gap >= 0, gap, next_point + (-1 - gap))
-        triangles.append(gap)
-        tri_region.append(np.full(len(gap), region, dtype=np.int64))
-        m = len(line_yx)
-        extra["x"].append(f[f"disc{k}_x"])
-        extra["y"].append(f[f"disc{k}_y"])
-        extra["p"].append(f[f"disc{k}_p_plus"])
-        extra["psi"].append(f[f"disc{k}_psi_plus"])
-        if "u" in f:
-            extra["u"].append(f[f"disc{k}_u_plus"])
-            extra["v"].append(f[f"disc{k}_v_plus"])
-        extra["region"].append(np.full(m, region, dtype=np.int64))
-        next_point += m
-    cells = _joined(quads, triangles, quad_region, tri_region)
-    added = next_point - count
-    data = {}
-    for name, values in f.items():
-        values = np.asarray(values)
-        if values.shape != (count,):
-            continue
+        triangles.append(np.where(gap >= 0, gap, next_point + (-1 - gap)).astype(narrow))
+        tri_region.append(np.full(len(gap), region, dtype=np.int32))
+        for name, key in (("x", "x"), ("y", "y"), ("p", "p_plus"), ("psi", "psi_plus"), ("u", "u_plus"),
+                          ("v", "v_plus")):
+            if name in ("x", "y", "p", "psi") or "u" in f:
+                extra[name].append(f[f"disc{k}_{key}"])
+        extra["region"].append(np.full(len(line_yx), region, dtype=np.int64))
+        next_point += len(line_yx)
+    kept = [(kind, cells, regions) for kind, cells, regions in (("quad", quads, quad_region),
+                                                                ("triangle", triangles, tri_region))
+            if sum(len(c) for c in cells)]
+    return (count, next_point - count, extra, [(kind, cells) for kind, cells, _ in kept],
+            {"region": [regions for _, _, regions in kept]})
+
+
+def _point_arrays(result, parts, skip=(), dtype=None):
+    """The point data of :func:`net_mesh` one array at a time, ``(name, values)`` in the file's
+    order (those named in ``skip`` not made): the arrays of ``field.npz`` with one value per
+    node, followed by the line points' (:func:`_mesh_cells`), then ``field_index``, the
+    stresses and the vector ``velocity``; ``dtype`` (float32 for field.vtu) the type the
+    stresses and the velocity are made in, by default float64."""
+    f = result.field
+    count, added, extra = parts[:3]
+
+    def joined(name):
+        values = np.asarray(f[name])
         if values.dtype == bool:
             values = values.astype(np.uint8)
         if name in extra and extra[name]:
@@ -382,77 +358,36 @@ def net_mesh(result):
             more = np.full(added, np.nan)  # work_rate, strain_rate: not defined on a line
         else:
             more = np.full(added, -1, dtype=values.dtype)  # alpha_line, beta_line, generation
-        data[name] = np.concatenate([values, np.asarray(more, dtype=values.dtype)])
-    data["field_index"] = np.concatenate([np.arange(count, dtype=np.int64), np.full(added, -1, np.int64)])
+        return np.concatenate([values, np.asarray(more, dtype=values.dtype)])
+
+    for name, values in f.items():
+        if np.shape(values) == (count,) and name not in skip:
+            yield name, joined(name)
+    yield "field_index", np.concatenate([np.arange(count, dtype=np.int64), np.full(added, -1, np.int64)])
     phi = math.radians(result.inputs["phi"])
-    sxx, syy, sxy = stress_from_p_psi(data["p"], data["psi"], phi)
-    data["sigma_xx"], data["sigma_yy"], data["sigma_xy"] = -sxx, -syy, -sxy  # compression positive
-    if "u" in data:
-        data["velocity"] = np.column_stack([data["v"], data["u"], np.zeros(count + added)])
-    points = np.column_stack([data["y"], data["x"], np.zeros(count + added)])
-    blocks = [(kind, cells[kind]) for kind in ("quad", "triangle") if len(cells[kind])]
-    cell_data = {"region": [cells[f"{kind}_region"] for kind, _ in blocks]}
-    return points, blocks, data, cell_data
+    if dtype is None:
+        stresses = -np.array(stress_from_p_psi(joined("p"), joined("psi"), phi))  # compression positive
+    else:  # in pieces, straight into the file's type: three arrays of it, no float64 copy of p, psi
+        stresses = np.empty((3, count + added), dtype=dtype)
+        line_p, line_psi = (np.concatenate(extra[k]) if extra[k] else np.empty(0) for k in ("p", "psi"))
+        for start in range(0, count + added, 1 << 16):  # pieces of 64 k nodes: a few MB of temporaries
+            stop = min(start + (1 << 16), count + added)
+            p = np.concatenate([f["p"][start:stop], line_p[max(start - count, 0):max(stop - count, 0)]])
+            psi = np.concatenate([f["psi"][start:stop], line_psi[max(start - count, 0):max(stop - count, 0)]])
+            stresses[:, start:stop] = stress_from_p_psi(p, psi, phi)
+        np.negative(stresses, out=stresses)  # compression positive
+    for name, values in zip(("sigma_xx", "sigma_yy", "sigma_xy"), stresses):
+        yield name, values
+    del stresses
+    if "u" in f:
+        velocity = np.zeros((count + added, 3), dtype=dtype or float)
+        velocity[:, 0], velocity[:, 1] = joined("v"), joined("u")
+        yield "velocity", velocity
 
 
 #: Point data of ``field.npz`` that ``field.vtu`` leaves out because other arrays hold them:
 #: ``x, y`` are the points, ``u, v`` the vector ``velocity``.
 VTU_DUPLICATES = ("x", "y", "u", "v")
-
-
-def _vtu_array(values):
-    """``values`` in the type ``field.vtu`` stores: float32 floats (the viewing precision; the
-    exact record is ``field.npz``), uint8 flags, int32 integers (the net indices, codes and
-    ``field_index`` are far below 2**31)."""
-    values = np.asarray(values)
-    if values.dtype.kind == "f":
-        return values.astype(np.float32)
-    if values.dtype.kind == "b" or values.dtype == np.uint8:
-        return values.astype(np.uint8)
-    return values.astype(np.int32)
-
-
-def _vtu_cells(blocks, points):
-    """Cell blocks with the narrowest connectivity type the points allow (int32 below 2**31)."""
-    kind = np.int32 if len(points) < 2**31 else np.int64
-    return [(name, np.asarray(cells, dtype=kind)) for name, cells in blocks]
-
-
-#: zlib level of the ParaView files.  Measured on the arrays of a default run's ``field.vtu``
-#: (12.0 MB float32): level 1 gives 4.68 MB in 0.15 s, the default 6 4.57 MB in 0.48 s, 9
-#: 4.56 MB in 1.38 s: level 1 keeps the write fast for 2.5 % more bytes.
-ZLIB_LEVEL = 1
-_ZLIB_LOCK = threading.Lock()
-
-
-@contextmanager
-def _zlib_level(level):
-    """meshio compresses at zlib's default level (6) and takes no level: for the duration of a
-    write its module's ``zlib`` is one whose ``compress`` has ``level`` (the lock keeps threads
-    of one process, dask workers', from restoring each other's swap); a meshio without that
-    module attribute keeps its default."""
-    import meshio.vtu._vtu as vtu
-
-    with _ZLIB_LOCK:
-        original = getattr(vtu, "zlib", None)
-        if original is not zlib:
-            yield
-            return
-        vtu.zlib = SimpleNamespace(compress=partial(zlib.compress, level=level), decompress=zlib.decompress)
-        try:
-            yield
-        finally:
-            vtu.zlib = original
-
-
-def _write_mesh(path, points, blocks, point_data, cell_data):
-    import meshio
-
-    mesh = meshio.Mesh(_vtu_array(points), _vtu_cells(blocks, points),
-                       point_data={k: _vtu_array(v) for k, v in point_data.items()},
-                       cell_data={k: [_vtu_array(c) for c in v] for k, v in cell_data.items()})
-    with _zlib_level(ZLIB_LEVEL):
-        mesh.write(path, file_format="vtu", compression="zlib")
 
 
 def write_vtu(result, folder, mesh=None):
@@ -481,15 +416,35 @@ def write_vtu(result, folder, mesh=None):
     ``field.npz``.  (Here ``u, v`` stay: each side's are two of the few arrays of a line.)
 
     ``mesh``: the :func:`net_mesh` of ``result`` if already built (it is also what the figures
-    read the fields on).
+    read the fields on); without it the point data are made and written one array at a time
+    (the memory of a large run stays a few arrays above the result's).
     """
-    points, blocks, data, cell_data = mesh if mesh is not None else net_mesh(result)
-    kept = {name: values for name, values in data.items() if name not in VTU_DUPLICATES}
-    _write_mesh(f"{folder}/field.vtu", points, blocks, kept, cell_data)
+    if mesh is not None:
+        points, blocks, data, cell_data = mesh
+        kept = ((name, values) for name, values in data.items() if name not in VTU_DUPLICATES)
+    else:
+        parts = _mesh_cells(result)
+        blocks, cell_data = parts[3], parts[4]
+        parts = parts[:3]  # the cells are the writer's to free once written (release=True)
+        f = result.field
+
+        def points():
+            out = np.zeros((parts[0] + parts[1], 3), dtype=np.float32)  # the file's type, made in place
+            out[:, 0], out[:, 1] = _joined_line(f, parts, "y"), _joined_line(f, parts, "x")
+            return out
+
+        kept = _point_arrays(result, parts, skip=VTU_DUPLICATES, dtype=np.float32)
+    _write_mesh(f"{folder}/field.vtu", points, blocks, kept, cell_data, release=mesh is None)
     lines = line_data(result)
     if lines is not None:
         pts, segs, k, line_point_data = lines
         _write_mesh(f"{folder}/disc.vtu", pts, [("line", segs)], line_point_data, {"k": [k]})
+
+
+def _joined_line(f, parts, name):
+    """A coordinate of the nodes, then of the line points added after them (:func:`_mesh_cells`)."""
+    extra = parts[2][name]
+    return np.concatenate([f[name]] + list(extra)) if extra else np.asarray(f[name], dtype=float)
 
 
 class CellInterpolator:
