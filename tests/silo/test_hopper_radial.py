@@ -165,3 +165,37 @@ def test_radial_top_1_deg_below_its_limit_solves(resolution):
     result, field, err_p, err_psi = radial_hopper_errors(resolution, 23.0, 25.0, 17.0)
     bound = {10: 3e-2, 12: 2e-2, 14: 2e-2, 16: 1e-2, 24: 5e-3, 48: 1.5e-3}[resolution]
     assert result.summary["regions"] == 1 and err_p < bound and err_psi < bound
+
+
+def _coarse_arc_region(resolution, theta_w, phi, phi_w):
+    """The radial top's region marched from the arc of ``resolution`` intervals, not refined."""
+    from granflow.problem import HopperProblem
+    from granflow.silo.geometry import _law
+    from granflow.silo.solve import _radial_top_region
+
+    problem = HopperProblem.from_inputs(top="radial", theta_w=theta_w, phi=phi, phi_w=phi_w, resolution=resolution)
+    geo = problem.geometry
+    field = granflow.exact.radial_field(geo.theta_w_rad, problem.material.phi_rad, geo.phi_w_rad)
+    radius = 0.5 * geo.top_width / math.sin(geo.theta_w_rad)
+    return _radial_top_region(problem, _law(problem), field, radius, resolution)
+
+
+@pytest.mark.parametrize("resolution", [12, 16])
+def test_radial_top_near_its_limit_is_marched_again_from_a_finer_arc(resolution):
+    """phi = 20, phi_w = 15 (limit 16.05), theta_w = 20: the arc of 12 or 16 intervals folds near
+    the outlet (the amplified error of the march crosses the narrowest gap of the grazing beta
+    bundle, docs/solvable_domain.md); the net is marched again from an arc twice as fine, which
+    is the arc of resolution 2n (the same net, node for node), and the field is the radial one
+    to the accuracy of that arc."""
+    from granflow.errors import CrossingCharacteristicsError
+
+    with pytest.raises(CrossingCharacteristicsError):
+        _coarse_arc_region(resolution, 20.0, 20.0, 15.0)
+    result, field, err_p, err_psi = radial_hopper_errors(resolution, 20.0, 20.0, 15.0)
+    assert result.summary["radial_field"]["arc_refinement"] == 2
+    assert err_p < {12: 1e-2, 16: 6e-3}[resolution] and err_psi < {12: 1e-2, 16: 6e-3}[resolution]
+    finer = granflow.solve_hopper(top="radial", theta_w=20.0, phi=20.0, phi_w=15.0, resolution=2 * resolution)
+    assert "arc_refinement" not in finer.summary["radial_field"]
+    assert result.summary["nodes"] == finer.summary["nodes"]
+    np.testing.assert_array_equal(result.wall["sigma_n"], finer.wall["sigma_n"])
+    assert result.summary["outlet_force"] == finer.summary["outlet_force"]

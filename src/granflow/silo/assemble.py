@@ -255,6 +255,8 @@ def _summary(problem, solution, nodes, wall, discontinuities):
             "wall_stress_ratio": field_ref.wall_stress_ratio,
             "arc_radius": solution.radius,
         }
+        if solution.arc_refinement > 1:  # the net folded and was marched from a finer arc
+            summary["radial_field"]["arc_refinement"] = solution.arc_refinement
     return summary
 
 

@@ -116,7 +116,8 @@ class Solution:
     are read off a net (``wall_points``, the top state reaching the wall), the radial top's field
     and arc radius, and the times (``runtime_s`` of the solve, ``compile_s`` of numba's compiling).
     A silo adds ``segment_psi``, the wall's ``psi`` on each wall segment from the top (the last one
-    is ``wall_psi``), and ``transition``, the summary's entry of the transition."""
+    is ``wall_psi``), and ``transition``, the summary's entry of the transition.  The radial top's
+    ``arc_refinement`` is how many times finer than the resolution its arc was (after a fold)."""
 
     law: CoulombLaw
     regions: tuple
@@ -130,6 +131,7 @@ class Solution:
     compile_s: float = 0.0
     segment_psi: tuple = ()
     transition: dict | None = None
+    arc_refinement: int = 1
 
     def wall_psi_on(self, index) -> np.ndarray:
         """The wall's ``psi`` on the segments of index ``index`` (an array of

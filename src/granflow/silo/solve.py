@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 
 from .. import exact
-from ..errors import CharacteristicCurveError, ParameterError
+from ..errors import CharacteristicCurveError, CrossingCharacteristicsError, ParameterError
 from ..limits import check_memory
 from ..net import CauchyData, LineBoundary, march
 from ..physics import axis_psi, wall_psi
@@ -76,8 +76,25 @@ def _kernel_compile_timer():
     return event.install_listener("numba:compile", event.TimingListener())
 
 
+#: The radial top's net is marched again from an arc twice as fine after a fold (see
+#: :func:`_solve_radial_top`), up to this many arc intervals.
+MAX_ARC_INTERVALS = 192
+
+
 def _solve_radial_top(problem: HopperProblem) -> Solution:
-    """The verification problem: the Jenike radial field as Cauchy data on the arc r = R."""
+    """The verification problem: the Jenike radial field as Cauchy data on the arc r = R.
+
+    Toward the apex the Cauchy problem amplifies any departure from the radial field: a smooth
+    perturbation of the arc's data of 1e-7 grows to 1.5e-4 of ``p`` at the outlet at phi = 20,
+    ``phi_w`` = 15, theta_w = 10 (about ``r^-3``; ``r^-1`` at the default angles), whatever the
+    net, so the march's error, of second order, is amplified so too.  Near the limit the beta
+    lines leaving the arc's last intervals graze it and their reflections form a bundle some 30
+    times closer than the lines beside it; where the amplified error exceeds the bundle's
+    narrowest gap two lines of one family cross (the deficit of that gap grows by a factor of
+    2.5-3 per reflection cycle at every resolution).  The net is then marched again from an arc
+    twice as fine (its error 4 times smaller), up to :data:`MAX_ARC_INTERVALS` intervals;
+    ``arc_refinement`` records how many times finer than the resolution the arc was.
+    """
     mat, geo = problem.material, problem.geometry
     if not problem.passive:
         raise ParameterError(
@@ -85,10 +102,26 @@ def _solve_radial_top(problem: HopperProblem) -> Solution:
             "exists in a converging hopper); use --top flat for filling"
         )
     law = _law(problem)
+    field = exact.radial_field(geo.theta_w_rad, mat.phi_rad, geo.phi_w_rad, geometry=geo.kind)
+    radius = 0.5 * geo.top_width / math.sin(geo.theta_w_rad)
+    refine = 1
+    while True:
+        try:
+            region, psi_w = _radial_top_region(problem, law, field, radius, problem.resolution * refine)
+            break
+        except CrossingCharacteristicsError:
+            if 2 * refine * problem.resolution > MAX_ARC_INTERVALS:
+                raise
+            refine *= 2
+    return Solution(law, (region,), wall_psi=psi_w, radial=field, radius=radius, arc_refinement=refine)
+
+
+def _radial_top_region(problem, law, field, radius, intervals):
+    """The radial top's single region marched from the arc of ``intervals`` intervals, and the
+    wall's ``psi``."""
+    mat, geo = problem.material, problem.geometry
     theta_w = geo.theta_w_rad
-    field = exact.radial_field(theta_w, mat.phi_rad, geo.phi_w_rad, geometry=geo.kind)
-    radius = 0.5 * geo.top_width / math.sin(theta_w)
-    theta = _arc_angles(field, law.eps, problem.resolution)
+    theta = _arc_angles(field, law.eps, intervals)
     s, psi = field.s(theta), field.psi(theta)
     x, y = radius * np.cos(theta), radius * np.sin(theta)
     x[-1], y[-1] = geo.x_top, 0.5 * geo.top_width  # the top corner, exactly on the wall
@@ -104,13 +137,9 @@ def _solve_radial_top(problem: HopperProblem) -> Solution:
     axis = LineBoundary((0.0, 0.0), (1.0, 0.0), psi_a, name="axis")
     wall = LineBoundary((0.0, 0.0), (math.cos(theta_w), math.sin(theta_w)), psi_w, name="wall")
     left, right = (wall, axis) if data.reversed else (axis, wall)
-    x_out = geo.x_outlet
-
     net = march(law, data.orientation, data.row(True, True), left=left, right=right,
-                stop_below=x_out, max_generations=MAX_GENERATIONS, name="region 1")
-    return Solution(law, (Region(net, left.name, right.name, data.orientation, "radial"),), wall_psi=psi_w,
-                    radial=field, radius=radius)
-
+                stop_below=geo.x_outlet, max_generations=MAX_GENERATIONS, name="region 1")
+    return Region(net, left.name, right.name, data.orientation, "radial"), psi_w
 
 
 #: Samples of ``theta`` on which the density of the arc's points is integrated (the radial field's
