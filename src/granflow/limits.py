@@ -155,8 +155,12 @@ def sample(problem, resolution: int = ESTIMATE_RESOLUTION) -> Sample | None:
             except GranflowError:
                 continue  # a coarse net that fails (e.g. an unresolved surcharge corner): try finer
             summary = len(json.dumps(result.summary, indent=2)) + 1  # as granflow.save writes it
-            _SAMPLES[key] = Sample(result.summary["nodes"] / resolution**2, len(result.wall["x"]) / resolution,
-                                   summary)
+            # A radial top whose net folded was marched from a finer arc (at most
+            # silo.solve.MAX_ARC_INTERVALS): its nodes grow with that arc's intervals, which the
+            # finer resolutions need too (counted per resolution**2 they would be overestimated
+            # there by the refinement squared; below the refined arc, by at most that cap's net).
+            n = resolution * (result.summary.get("radial_field") or {}).get("arc_refinement", 1)
+            _SAMPLES[key] = Sample(result.summary["nodes"] / n**2, len(result.wall["x"]) / n, summary)
             break
     return _SAMPLES[key]
 
