@@ -203,6 +203,21 @@ def test_compiled_kernels_are_cached_for_the_next_process():
     assert hits >= 1 and misses == 0
 
 
+def test_loading_the_kernels_does_not_refresh_numba_s_compiler():
+    """A warm process loads the kernels with numba's array runtime started but without importing
+    numba's whole compiler registries (granflow.net._cache): a discharge solve (stress and
+    velocity kernels) then has imported neither numba's random-number implementations nor
+    scipy.linalg, and a function compiled afterwards in the same process still compiles and runs."""
+    probe = ("import sys, numba, granflow; from granflow.net import _march; granflow.solve_hopper(resolution=6); "
+             "s = _march.march_region.stats; print(sum(s.cache_hits.values()), sum(s.cache_misses.values()), "
+             "'numba.np.random' in sys.modules, 'scipy.linalg' in sys.modules, "
+             "numba.njit(lambda x: x.sum())(numba.typed.List([1.0, 2.5])[0] + __import__('numpy').ones(3)))")
+    for _ in range(2):  # the first process may compile (and write the cache); the second must not
+        out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    hits, *rest = out.stdout.split()
+    assert int(hits) >= 1 and rest == ["0", "False", "False", "6.0"], out.stdout
+
+
 def test_first_run_compiling_is_detected_from_numba_s_cache_index(tmp_path, monkeypatch):
     """The kernels need compiling unless an index of the march that numba would load exists: its
     numba version, the stamp of the kernels beside the source, a version for this processor."""

@@ -9,6 +9,13 @@ hash of all the kernel modules (``net/_*.py``) together: a change to any of them
 all, as a change to a single module does.  The stamp replaces the source stamp of numba's cache
 locators for the functions of this folder only (the locators are numba's extension point for
 where and how a function is cached); without them (another numba) the cache stays numba's own.
+
+Loading an entry of these kernels skips numba's refresh of its compiler (:func:`_load`): before
+each load numba imports and installs every implementation it could compile with (its whole
+typing and lowering registries: unicode, random, typed containers, linear algebra, which imports
+``scipy.linalg``), about 0.3 s of a warm run and unused by machine code that is already built.
+What a load does need, the runtime of numba's arrays (NRT), is started instead.  A compile
+refreshes the compiler itself (numba's ``compile_extra``), so a miss still compiles as before.
 """
 
 from __future__ import annotations
@@ -56,6 +63,26 @@ class _Stamped:
         return stamp()
 
 
+def _load(original):
+    """``Cache.load_overload`` for the kernels of :data:`FOLDER`: the NRT started instead of the
+    whole compiler refreshed (the module docstring); any other function, and a load that fails
+    this way, goes through numba's own ``original``."""
+    from numba.core.runtime import rtsys
+
+    @functools.wraps(original)
+    def load_overload(self, sig, target_context):
+        if not isinstance(getattr(getattr(self, "_impl", None), "locator", None), _Stamped):
+            return original(self, sig, target_context)
+        try:
+            rtsys.initialize(target_context)
+            return self._load_overload(sig, target_context)
+        except Exception:  # noqa: BLE001 - numba's own path (refresh, then load) decides
+            return original(self, sig, target_context)
+
+    load_overload._granflow = True
+    return load_overload
+
+
 def _install():
     impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl", None)
     names = ("UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator")
@@ -65,6 +92,9 @@ def _install():
     locators = [type(f"Stamped{base.__name__.lstrip('_')}", (_Stamped, base), {"__module__": __name__})
                 for base in bases]
     impl._locator_classes = locators + list(impl._locator_classes)
+    cache = getattr(caching, "Cache", None)
+    if cache is not None and hasattr(cache, "_load_overload") and not getattr(cache.load_overload, "_granflow", False):
+        cache.load_overload = _load(cache.load_overload)
 
 
 _install()
