@@ -506,8 +506,6 @@ class CellInterpolator:
     """
 
     def __init__(self, result, mesh=None):
-        from scipy.spatial import cKDTree
-
         points, blocks, data, cell_data = mesh if mesh is not None else net_mesh(result)
         self.yx = points[:, :2]
         self.data = data
@@ -522,51 +520,75 @@ class CellInterpolator:
         self.triangles = np.concatenate(triangles)
         self.regions = np.concatenate(regions)
         self.result = result
-        self._trees = {}
-        for region in np.unique(self.regions):
-            sel = np.flatnonzero(self.regions == region)
-            centres = self.yx[self.triangles[sel]].mean(axis=1)
-            self._trees[int(region)] = (sel, cKDTree(centres))
+        self._bucket_triangles()
 
-    def _locate(self, x, y, regions, candidates=24):
-        """Triangle and barycentric weights of each point (-1 where none contains it)."""
+    def _bucket_triangles(self):
+        """A regular grid of buckets over the cells, each listing (in CSR form, by ascending
+        triangle number) the triangles whose bounding box overlaps it: every triangle that can
+        contain a point is listed in the point's bucket (numpy alone: no spatial index to
+        import)."""
+        corners = self.yx[self.triangles]  # (n, 3, 2)
+        lo, hi = corners.min(axis=1), corners.max(axis=1)
+        self._origin = lo.min(axis=0)
+        span = np.maximum(hi.max(axis=0) - self._origin, 1e-300)
+        # square buckets, about 32 triangles each: long thin triangles (a graded net) then overlap
+        # a few buckets, not hundreds, and a point has a few dozen candidates to test
+        side = math.sqrt(span[0] * span[1] / max(len(self.triangles) / 32.0, 1.0))
+        self._shape = np.maximum(np.ceil(span / max(side, 1e-300)).astype(np.int64), 1)
+        self._size = span / self._shape
+        first, last = self._bucket(lo), self._bucket(hi)
+        nx = last[:, 0] - first[:, 0] + 1
+        counts = nx * (last[:, 1] - first[:, 1] + 1)
+        owner = np.repeat(np.arange(len(counts)), counts)
+        offset = np.arange(owner.size) - np.repeat(np.cumsum(counts) - counts, counts)
+        ix = first[owner, 0] + offset % nx[owner]
+        iy = first[owner, 1] + offset // nx[owner]
+        key = iy * self._shape[0] + ix
+        order = np.argsort(key, kind="stable")  # (stable: ascending triangle numbers in a bucket)
+        self._members = owner[order]
+        self._starts = np.searchsorted(key[order], np.arange(int(np.prod(self._shape)) + 1))
+
+    def _bucket(self, yx):
+        """Bucket column and row of points ``yx`` (n, 2), clipped to the grid."""
+        cell = np.floor((yx - self._origin) / self._size).astype(np.int64)
+        return np.clip(cell, 0, self._shape - 1)
+
+    def _locate(self, x, y, regions):
+        """Triangle and barycentric weights of each point (-1 where none contains it): the
+        first triangle of the point's region in its bucket that contains it."""
         found = np.full(x.shape, -1, dtype=np.int64)
         weights = np.zeros(x.shape + (3,))
-        for region in np.unique(regions):
-            if int(region) not in self._trees:
-                continue
-            sel_pts = np.flatnonzero(regions == region)
-            sel_tri, tree = self._trees[int(region)]
-            k = min(candidates, len(sel_tri))
-            q = np.column_stack([y[sel_pts], x[sel_pts]])
-            _, near = tree.query(q, k=k)
-            near = sel_tri[np.reshape(near, (len(sel_pts), k))]
-            hit, tri, w = self._first_containing(q, near)
-            found[sel_pts[hit]], weights[sel_pts[hit]] = tri[hit], w[hit]
-            # long thin cells (a graded net) may contain a point without being among the
-            # triangles with the nearest centres: try all of the region's triangles
-            for j in np.flatnonzero(~hit):
-                one_hit, one_tri, one_w = self._first_containing(q[j:j + 1], sel_tri[None, :])
-                if one_hit[0]:
-                    found[sel_pts[j]], weights[sel_pts[j]] = one_tri[0], one_w[0]
+        q = np.column_stack([y, x])
+        finite = np.all(np.isfinite(q), axis=1)
+        points = np.flatnonzero(finite)
+        cell = self._bucket(q[points])
+        key = cell[:, 1] * self._shape[0] + cell[:, 0]
+        start, stop = self._starts[key], self._starts[key + 1]
+        counts = stop - start
+        point = np.repeat(points, counts)
+        candidate = self._members[np.repeat(start, counts) + np.arange(point.size)
+                                  - np.repeat(np.cumsum(counts) - counts, counts)]
+        mine = self.regions[candidate] == regions[point]
+        point, candidate = point[mine], candidate[mine]
+        inside, w = self._contains(q[point], candidate)
+        point, candidate, w = point[inside], candidate[inside], w[inside]
+        first = np.unique(point, return_index=True)[1]  # candidates run by ascending triangle
+        found[point[first]], weights[point[first]] = candidate[first], w[first]
         return found, weights
 
-    def _first_containing(self, q, candidates):
-        """For points ``q`` (n, 2) and candidate triangles (n, k): hit, triangle, weights."""
-        corners = self.yx[self.triangles[candidates]]  # (n, k, 3, 2)
-        v0, v1, v2 = corners[:, :, 0], corners[:, :, 1], corners[:, :, 2]
-        e1, e2, d = v1 - v0, v2 - v0, q[:, None, :] - v0
-        det = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
+    def _contains(self, q, triangles):
+        """For points ``q`` (n, 2) and one triangle each (n,): inside, barycentric weights."""
+        corners = self.yx[self.triangles[triangles]]  # (n, 3, 2)
+        v0, v1, v2 = corners[:, 0], corners[:, 1], corners[:, 2]
+        e1, e2, d = v1 - v0, v2 - v0, q - v0
+        det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
         # a cell of a centred fan has two corners at the fan's centre: no area, contains nothing
         flat = det == 0.0
         det = np.where(flat, 1.0, det)
-        b1 = (d[..., 0] * e2[..., 1] - d[..., 1] * e2[..., 0]) / det
-        b2 = (e1[..., 0] * d[..., 1] - e1[..., 1] * d[..., 0]) / det
+        b1 = (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / det
+        b2 = (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / det
         w = np.stack([1.0 - b1 - b2, b1, b2], axis=-1)
-        inside = np.all(w >= -1e-9, axis=-1) & ~flat
-        first = np.argmax(inside, axis=1)
-        rows = np.arange(len(q))
-        return inside[rows, first], candidates[rows, first], w[rows, first]
+        return np.all(w >= -1e-9, axis=-1) & ~flat, w
 
     def sample(self, x, y, names):
         """Values of the point-data arrays ``names`` at points ``(x, y)`` (``psi`` via ``2 psi``)."""

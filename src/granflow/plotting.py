@@ -243,6 +243,7 @@ def plot_velocity(result, ax=None, rows=26, cells=None):
     :class:`granflow.export.CellInterpolator` of ``result`` to reuse.
     """
     from matplotlib.colors import LogNorm
+    from matplotlib.ticker import LogFormatter
 
     from .checks import grid
 
@@ -258,7 +259,13 @@ def plot_velocity(result, ax=None, rows=26, cells=None):
     norm = LogNorm(vmin=low, vmax=high if high > low * (1 + 1e-9) else low * 1.01)
     q = ax.quiver(y, x, v / unit, u / unit, speed, cmap="viridis", norm=norm, angles="xy", scale_units="xy",
                   scale=1.0 / (0.8 * step), width=0.004, pivot="middle", zorder=3)
-    ax.figure.colorbar(q, ax=ax, label="speed (m/s)", shrink=0.6)
+    bar = ax.figure.colorbar(q, ax=ax, label="speed (m/s)", shrink=0.6)
+    class Plain(LogFormatter):  # the ticks a log axis labels, as 0.2 rather than mathtext's 2 x 10^-1 (slow)
+        def __call__(self, x, pos=None):
+            return f"{x:.3g}" if super().__call__(x, pos) else ""
+
+    bar.ax.yaxis.set_major_formatter(Plain())
+    bar.ax.yaxis.set_minor_formatter(Plain(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
     _draw_lines(ax, result, label="stress and velocity discontinuities")
     return _finish(ax, result, f"Velocity direction, coloured by speed (inlet {inp['inlet_velocity']:g} m/s down)")
 
@@ -441,24 +448,53 @@ def figure_names(result):
     return [name for name in FIGURES if name != "velocity.png" or "u" in result.field]
 
 
+def figure_size(result, name):
+    """The size in inches of the figure ``name`` of a results folder (the size its ``plot_*``
+    function gives a figure of its own)."""
+    if name == "wall_pressure.png":
+        return (6.5, 6.0)
+    return _field_size(result, (7.0, 8.0) if name == "mesh.png" else (6.0, 8.0))
+
+
+def _margins(result, name, size):
+    """Fixed margins (figure fractions) of a results folder's figure: room for the axis labels,
+    the two-line title and, for a silo, the legend beside the hopper (:func:`_finish`)."""
+    width, height = size
+    right = 1.0 - (0.75 if name == "velocity.png" else 0.15) / width  # (the colour bar's labels)
+    if name != "wall_pressure.png" and result.inputs.get("bin_height", 0.0) > 0.0:
+        right = 1.0 - 2.6 / width  # the legend stands beside the axes
+    return {"left": 0.75 / width, "right": right, "bottom": 0.55 / height, "top": 1.0 - 0.55 / height}
+
+
 def save_figures(result, folder, dpi=DPI, mesh=None):
     """Write the figures of :func:`figure_names` into ``folder``; returns their names.
 
-    ``mesh``: the :func:`granflow.export.net_mesh` of ``result`` if already built.
+    ``mesh``: the :func:`granflow.export.net_mesh` of ``result`` if already built.  Each figure
+    is drawn once, on matplotlib's Agg canvas with fixed margins (:func:`_margins`; pyplot and
+    its constrained layout, which draws every text once more to measure it, are not used) and
+    written as a PNG at zlib level 1 (a third larger than matplotlib's default level 6, at a
+    fifth of its encoding time).
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     from .export import CellInterpolator
 
     names = figure_names(result)
     cells = CellInterpolator(result, mesh=mesh)  # one for the stress and the velocity figures
     for name in names:
-        ax = DRAW[name](result, cells=cells) if name in ("stress.png", "velocity.png") else DRAW[name](result)
-        ax.figure.savefig(f"{folder}/{name}", dpi=dpi)
-        plt.close(ax.figure)
+        size = figure_size(result, name)
+        figure = Figure(figsize=size)
+        FigureCanvasAgg(figure)
+        figure.subplots_adjust(**_margins(result, name, size))
+        ax = figure.add_subplot()
+        if name in ("stress.png", "velocity.png"):
+            DRAW[name](result, ax=ax, cells=cells)
+        else:
+            DRAW[name](result, ax=ax)
+        figure.suptitle(ax.get_title(), fontsize=10)  # over the figure: the axes may be narrower than the title
+        ax.set_title("")
+        figure.savefig(f"{folder}/{name}", dpi=dpi, pil_kwargs={"compress_level": 1})
     return names
 
 
