@@ -36,6 +36,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from ._buckets import Buckets
 from .physics import stress_from_p_psi
 
 #: Offsets of the four corners of a net cell from its anchor ``(a, b)``, counter-clockwise in
@@ -520,38 +521,8 @@ class CellInterpolator:
         self.triangles = np.concatenate(triangles)
         self.regions = np.concatenate(regions)
         self.result = result
-        self._bucket_triangles()
-
-    def _bucket_triangles(self):
-        """A regular grid of buckets over the cells, each listing (in CSR form, by ascending
-        triangle number) the triangles whose bounding box overlaps it: every triangle that can
-        contain a point is listed in the point's bucket (numpy alone: no spatial index to
-        import)."""
-        corners = self.yx[self.triangles]  # (n, 3, 2)
-        lo, hi = corners.min(axis=1), corners.max(axis=1)
-        self._origin = lo.min(axis=0)
-        span = np.maximum(hi.max(axis=0) - self._origin, 1e-300)
-        # square buckets, about 32 triangles each: long thin triangles (a graded net) then overlap
-        # a few buckets, not hundreds, and a point has a few dozen candidates to test
-        side = math.sqrt(span[0] * span[1] / max(len(self.triangles) / 32.0, 1.0))
-        self._shape = np.maximum(np.ceil(span / max(side, 1e-300)).astype(np.int64), 1)
-        self._size = span / self._shape
-        first, last = self._bucket(lo), self._bucket(hi)
-        nx = last[:, 0] - first[:, 0] + 1
-        counts = nx * (last[:, 1] - first[:, 1] + 1)
-        owner = np.repeat(np.arange(len(counts)), counts)
-        offset = np.arange(owner.size) - np.repeat(np.cumsum(counts) - counts, counts)
-        ix = first[owner, 0] + offset % nx[owner]
-        iy = first[owner, 1] + offset // nx[owner]
-        key = iy * self._shape[0] + ix
-        order = np.argsort(key, kind="stable")  # (stable: ascending triangle numbers in a bucket)
-        self._members = owner[order]
-        self._starts = np.searchsorted(key[order], np.arange(int(np.prod(self._shape)) + 1))
-
-    def _bucket(self, yx):
-        """Bucket column and row of points ``yx`` (n, 2), clipped to the grid."""
-        cell = np.floor((yx - self._origin) / self._size).astype(np.int64)
-        return np.clip(cell, 0, self._shape - 1)
+        corners = self.yx[self.triangles]
+        self._buckets = Buckets(corners.min(axis=1), corners.max(axis=1))  # (no spatial index to import)
 
     def _locate(self, x, y, regions):
         """Triangle and barycentric weights of each point (-1 where none contains it): the
@@ -559,15 +530,7 @@ class CellInterpolator:
         found = np.full(x.shape, -1, dtype=np.int64)
         weights = np.zeros(x.shape + (3,))
         q = np.column_stack([y, x])
-        finite = np.all(np.isfinite(q), axis=1)
-        points = np.flatnonzero(finite)
-        cell = self._bucket(q[points])
-        key = cell[:, 1] * self._shape[0] + cell[:, 0]
-        start, stop = self._starts[key], self._starts[key + 1]
-        counts = stop - start
-        point = np.repeat(points, counts)
-        candidate = self._members[np.repeat(start, counts) + np.arange(point.size)
-                                  - np.repeat(np.cumsum(counts) - counts, counts)]
+        point, candidate = self._buckets.pairs(q)
         mine = self.regions[candidate] == regions[point]
         point, candidate = point[mine], candidate[mine]
         inside, w = self._contains(q[point], candidate)

@@ -342,6 +342,26 @@ def test_stress_crosses_are_perpendicular_and_scaled_by_the_principal_stresses(d
     plt.close(ax.figure)
 
 
+def test_the_bucket_grid_lists_every_box_that_holds_a_point():
+    """granflow._buckets: each point meets every box that contains it (long thin boxes across many
+    buckets, boxes on the grid's edge), in ascending box order; points off the grid or not finite
+    meet none."""
+    from granflow._buckets import Buckets
+
+    rng = np.random.default_rng(3)
+    lo = rng.uniform(0.0, 1.0, (400, 2)) * np.array([1.0, 2.0])
+    hi = lo + rng.uniform(0.0, 0.05, (400, 2))
+    hi[:20, 0] = lo[:20, 0] + 0.9  # long thin boxes
+    points = np.vstack([rng.uniform(-0.1, 1.1, (3000, 2)) * np.array([1.0, 2.0]), [[np.nan, 0.5]]])
+    point, box = Buckets(lo, hi).pairs(points)
+    assert np.all(np.diff(point) >= 0) and np.all(np.diff(box)[np.diff(point) == 0] > 0)
+    listed = set(zip(point.tolist(), box.tolist()))
+    inside = np.all((points[:, None, :] >= lo) & (points[:, None, :] <= hi), axis=2)
+    holds = set(zip(*(a.tolist() for a in np.nonzero(inside))))
+    assert len(holds) > 100 and holds <= listed
+    assert len(points) - 1 not in point
+
+
 def test_velocity_arrows_point_along_the_flow(discharge):
     import matplotlib.pyplot as plt
 
@@ -377,6 +397,21 @@ def test_wall_pressure_shows_the_references(discharge, filling):
     ax = plotting.plot_wall_pressure(filling)
     assert len(_lines_of(ax)) == 1
     plt.close(ax.figure)
+
+
+def test_a_warm_default_run_imports_only_what_it_uses(tmp_path):
+    """A default run (after one that filled the caches) solves and writes its folder without
+    scipy's solvers or spatial index (no ODE, points located in buckets); with ``--no-figures``
+    without matplotlib too; the figures are drawn without pyplot."""
+    code = ("import sys; from granflow.cli import main; assert main(sys.argv[1:]) == 0; "
+            "print(sorted(m for m in ('matplotlib', 'matplotlib.pyplot', 'scipy.integrate', 'scipy.optimize', "
+            "'scipy.interpolate', 'scipy.spatial') if m in sys.modules))")
+    runs = {}
+    for args in ([], [], ["--no-figures"]):  # the first fills the caches (the wall figure's radial field)
+        out = subprocess.run([sys.executable, "-c", code, "hopper", "--resolution", "12", *args, "--out",
+                              str(tmp_path / "run")], capture_output=True, text=True, check=True)
+        runs[tuple(args)] = out.stdout.split("\n")[-2]
+    assert runs == {(): "['matplotlib']", ("--no-figures",): "[]"}, runs
 
 
 def test_help_does_not_import_the_plotting_stack():
