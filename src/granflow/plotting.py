@@ -472,8 +472,8 @@ def save_figures(result, folder, dpi=DPI, mesh=None):
     ``mesh``: the :func:`granflow.export.net_mesh` of ``result`` if already built.  Each figure
     is drawn once, on matplotlib's Agg canvas with fixed margins (:func:`_margins`; pyplot and
     its constrained layout, which draws every text once more to measure it, are not used) and
-    written as a PNG at zlib level 1 (a third larger than matplotlib's default level 6, at a
-    fifth of its encoding time).
+    written as a PNG at zlib level 1 (a few per cent larger than matplotlib's default level 6,
+    about 0.02 s less per figure).
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
