@@ -168,7 +168,7 @@ def test_the_architecture_diagram_draws_the_imports():
     page = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
     diagram = re.search(r"```mermaid\n(.*?)```", page, flags=re.S).group(1)
     module = {"package": "__init__", "workers": "_workers", "first_run": "_first_run",
-              "files": "_files", "ranges": "_ranges"}
+              "files": "_files", "ranges": "_ranges", "buckets": "_buckets"}
     subpackages = [p.name for p in (ROOT / "src" / "granflow").iterdir() if (p / "__init__.py").is_file()]
 
     def name(node_id):
