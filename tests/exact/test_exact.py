@@ -598,6 +598,41 @@ def test_a_wrong_stored_corner_root_is_shot_again(corner_cache):
     assert exact.free_surface_corner(*CORNER_ARGS).s_wall == shot.s_wall
 
 
+#: The corner of the default hopper with a fully rough wall (phi_w = 35 >= phi): the envelope field.
+ROUGH_CORNER_ARGS = (deg(23.0), deg(30.0), float.fromhex("0x1.72d8f9a8323e5p+0"), "discharge",
+                     float.fromhex("-0x1.99f52124adfdfp+0"))
+
+
+def test_a_stored_rough_corner_root_is_used_only_if_it_is_a_root(corner_cache, monkeypatch):
+    """The envelope corner field of a fully rough wall stores its root like the others: a later
+    process integrates it once instead of scanning (about 140 integrations), to the bit the same
+    field; a root moved by 1e-9 or another line angle is shot again and the entry mended."""
+    import json
+
+    import numpy as np
+
+    from granflow import exact
+    from granflow.exact import rough_corner
+
+    shot = exact.free_surface_corner(*ROUGH_CORNER_ARGS)
+    (key,) = json.loads(corner_cache.read_text())
+    theta = np.linspace(shot.theta_wall + 1e-6, shot.theta_line, 7)
+    scans = []
+    monkeypatch.setattr(rough_corner, "_bracketed_roots",
+                        lambda *a, real=rough_corner._bracketed_roots: scans.append(1) or real(*a))
+    exact.free_surface_corner.cache_clear()
+    stored = exact.free_surface_corner(*ROUGH_CORNER_ARGS)
+    assert not scans and (stored.s_wall, stored.theta_line) == (shot.s_wall, shot.theta_line)
+    np.testing.assert_array_equal(stored.s_psi(theta), shot.s_psi(theta))
+    for wrong in ((1.0 + 1e-9) * shot.s_wall, shot.theta_line), (shot.s_wall, shot.theta_line + 1e-9):
+        corner_cache.write_text(json.dumps({key: " ".join(float(v).hex() for v in wrong)}))
+        exact.free_surface_corner.cache_clear()
+        again = exact.free_surface_corner(*ROUGH_CORNER_ARGS)
+        assert scans and (again.s_wall, again.theta_line) == (shot.s_wall, shot.theta_line)
+        assert json.loads(corner_cache.read_text())[key] == f"{shot.s_wall.hex()} {shot.theta_line.hex()}"
+        scans.clear()
+
+
 def test_a_stored_field_is_used_only_if_it_solves_its_equation(corner_cache):
     """The sampled corner field on disk (:mod:`granflow.exact.sampled`) gives the same field to the
     bit in a later process; samples perturbed by 1e-9, a line moved off the root, or a file that

@@ -343,9 +343,12 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
     if shooting.wall_is_characteristic():
         # A fully rough wall (phi_w >= phi) is itself a characteristic: the radial system is
         # singular on it and the shooting cannot start (every integration would stop at once).
-        if passive:
-            return _rough_wall_envelope_corner(theta_w, phi, psi_wall, shooting.theta_line0, shooting.top_factor,
-                                               shooting.psi_top)
+        if passive:  # the envelope field, its root stored as the others' (checked before use)
+            key = _corner_cache_key(theta_w, phi, psi_wall, state, line_angle_guess)
+            field = _rough_wall_envelope_corner(theta_w, phi, psi_wall, shooting.theta_line0, shooting.top_factor,
+                                                shooting.psi_top, stored=_corner_cache.get(key))
+            _corner_cache.put(key, field.s_wall, field.theta_line)
+            return field
         raise CharacteristicCurveError("the free-surface corner field cannot start from the wall: the wall is a "
                                        "characteristic (a fully rough wall, phi_w >= phi)")
     # A root found before for the same inputs (by this same code: see _corner_cache) is used

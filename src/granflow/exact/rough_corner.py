@@ -220,7 +220,7 @@ def _move_to_edges(f, grid, values):
         grid[k], values[k] = with_line, f(with_line)
 
 
-def _rough_wall_envelope_corner(theta_w, phi, psi_wall, theta_line0, top_factor, psi_top):
+def _rough_wall_envelope_corner(theta_w, phi, psi_wall, theta_line0, top_factor, psi_top, stored=None):
     """The free-surface corner field at a fully rough wall that is the envelope of arriving alpha lines.
 
     No field regular at the wall meets the top state (:func:`rough_wall_corner_lines`).  With
@@ -231,6 +231,11 @@ def _rough_wall_envelope_corner(theta_w, phi, psi_wall, theta_line0, top_factor,
     radial field).  The field is started off the wall by that series, at ``xi = 1e-10``, and
     ``s_wall`` is shot, as for ordinary walls, until the line where the shear jump vanishes also
     has no normal jump.
+
+    ``stored``: the root ``(s_wall, theta_line)`` of an earlier shooting (the corner-root cache,
+    :func:`granflow.exact.free_surface_corner`), used instead of the scan (seconds: about 140
+    integrations) only if it is a root at full accuracy: its line is the stored one to the bit and
+    the normal jump changes sign within 2e-14 of ``s_wall`` (:func:`_stored_root_holds`).
     """
     sin_phi = math.sin(phi)
     theta_wall = math.pi + theta_w
@@ -262,6 +267,10 @@ def _rough_wall_envelope_corner(theta_w, phi, psi_wall, theta_line0, top_factor,
         got = line_for(s_wall)
         return np.nan if got is None else got[1]
 
+    if stored is not None and _stored_root_holds(stored, line_for):
+        s_wall, theta_line = stored
+        return CornerField(phi=phi, psi_wall=psi_wall, psi_top=psi_top, top_factor=top_factor, theta_wall=theta_wall,
+                           theta_line=float(theta_line), s_wall=float(s_wall), solution=integrate(s_wall, theta_line))
     grid = s_regular * (1.0 - np.logspace(-7.0, -0.3, 36))[::-1]
     values = [normal_jump(sw) for sw in grid]
     roots = _bracketed_roots(normal_jump, grid, values)
@@ -279,3 +288,20 @@ def _rough_wall_envelope_corner(theta_w, phi, psi_wall, theta_line0, top_factor,
     sol = integrate(s_wall, theta_line)
     return CornerField(phi=phi, psi_wall=psi_wall, psi_top=psi_top, top_factor=top_factor, theta_wall=theta_wall,
                        theta_line=float(theta_line), s_wall=float(s_wall), solution=sol)
+
+
+def _stored_root_holds(stored, line_for, rtol=2e-14):
+    """Whether ``stored = (s_wall, theta_line)`` is the envelope corner's root: ``line_for(s_wall)``
+    ends on the stored line angle to the bit and its normal jump vanishes there or changes sign
+    between ``s_wall (1 -+ rtol)`` (a root of the scan's function within round-off of it)."""
+    if len(stored) != 2 or not all(math.isfinite(v) for v in stored):
+        return False
+    s_wall, theta_line = stored
+    got = line_for(s_wall)
+    if got is None or got[0] != theta_line or not np.isfinite(got[1]):
+        return False
+    if got[1] == 0.0:
+        return True
+    below, above = line_for(s_wall * (1.0 - rtol)), line_for(s_wall * (1.0 + rtol))
+    return (below is not None and above is not None and np.isfinite(below[1]) and np.isfinite(above[1])
+            and below[1] * above[1] < 0.0)
