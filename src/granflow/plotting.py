@@ -462,7 +462,7 @@ def _margins(result, name, size):
     width, height = size
     right = 1.0 - (0.75 if name == "velocity.png" else 0.15) / width  # (the colour bar's labels)
     if name != "wall_pressure.png" and result.inputs.get("bin_height", 0.0) > 0.0:
-        right = 1.0 - 2.6 / width  # the legend stands beside the axes
+        right = 1.0 - 1.8 / width  # the legend stands beside the axes
     return {"left": 0.75 / width, "right": right, "bottom": 0.55 / height, "top": 1.0 - 0.55 / height}
 
 
