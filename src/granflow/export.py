@@ -31,6 +31,7 @@ import math
 
 import numpy as np
 
+from ._buckets import Buckets
 from ._vtu import write_mesh as _write_mesh
 from .physics import stress_from_p_psi
 
@@ -461,8 +462,6 @@ class CellInterpolator:
     """
 
     def __init__(self, result, mesh=None):
-        from scipy.spatial import cKDTree
-
         points, blocks, data, cell_data = mesh if mesh is not None else net_mesh(result)
         self.yx = points[:, :2]
         self.data = data
@@ -477,51 +476,37 @@ class CellInterpolator:
         self.triangles = np.concatenate(triangles)
         self.regions = np.concatenate(regions)
         self.result = result
-        self._trees = {}
-        for region in np.unique(self.regions):
-            sel = np.flatnonzero(self.regions == region)
-            centres = self.yx[self.triangles[sel]].mean(axis=1)
-            self._trees[int(region)] = (sel, cKDTree(centres))
+        corners = self.yx[self.triangles]
+        self._buckets = Buckets(corners.min(axis=1), corners.max(axis=1))  # (no spatial index to import)
 
-    def _locate(self, x, y, regions, candidates=24):
-        """Triangle and barycentric weights of each point (-1 where none contains it)."""
+    def _locate(self, x, y, regions):
+        """Triangle and barycentric weights of each point (-1 where none contains it): the
+        first triangle of the point's region in its bucket that contains it."""
         found = np.full(x.shape, -1, dtype=np.int64)
         weights = np.zeros(x.shape + (3,))
-        for region in np.unique(regions):
-            if int(region) not in self._trees:
-                continue
-            sel_pts = np.flatnonzero(regions == region)
-            sel_tri, tree = self._trees[int(region)]
-            k = min(candidates, len(sel_tri))
-            q = np.column_stack([y[sel_pts], x[sel_pts]])
-            _, near = tree.query(q, k=k)
-            near = sel_tri[np.reshape(near, (len(sel_pts), k))]
-            hit, tri, w = self._first_containing(q, near)
-            found[sel_pts[hit]], weights[sel_pts[hit]] = tri[hit], w[hit]
-            # long thin cells (a graded net) may contain a point without being among the
-            # triangles with the nearest centres: try all of the region's triangles
-            for j in np.flatnonzero(~hit):
-                one_hit, one_tri, one_w = self._first_containing(q[j:j + 1], sel_tri[None, :])
-                if one_hit[0]:
-                    found[sel_pts[j]], weights[sel_pts[j]] = one_tri[0], one_w[0]
+        q = np.column_stack([y, x])
+        point, candidate = self._buckets.pairs(q)
+        mine = self.regions[candidate] == regions[point]
+        point, candidate = point[mine], candidate[mine]
+        inside, w = self._contains(q[point], candidate)
+        point, candidate, w = point[inside], candidate[inside], w[inside]
+        first = np.unique(point, return_index=True)[1]  # candidates run by ascending triangle
+        found[point[first]], weights[point[first]] = candidate[first], w[first]
         return found, weights
 
-    def _first_containing(self, q, candidates):
-        """For points ``q`` (n, 2) and candidate triangles (n, k): hit, triangle, weights."""
-        corners = self.yx[self.triangles[candidates]]  # (n, k, 3, 2)
-        v0, v1, v2 = corners[:, :, 0], corners[:, :, 1], corners[:, :, 2]
-        e1, e2, d = v1 - v0, v2 - v0, q[:, None, :] - v0
-        det = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
+    def _contains(self, q, triangles):
+        """For points ``q`` (n, 2) and one triangle each (n,): inside, barycentric weights."""
+        corners = self.yx[self.triangles[triangles]]  # (n, 3, 2)
+        v0, v1, v2 = corners[:, 0], corners[:, 1], corners[:, 2]
+        e1, e2, d = v1 - v0, v2 - v0, q - v0
+        det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
         # a cell of a centred fan has two corners at the fan's centre: no area, contains nothing
         flat = det == 0.0
         det = np.where(flat, 1.0, det)
-        b1 = (d[..., 0] * e2[..., 1] - d[..., 1] * e2[..., 0]) / det
-        b2 = (e1[..., 0] * d[..., 1] - e1[..., 1] * d[..., 0]) / det
+        b1 = (d[:, 0] * e2[:, 1] - d[:, 1] * e2[:, 0]) / det
+        b2 = (e1[:, 0] * d[:, 1] - e1[:, 1] * d[:, 0]) / det
         w = np.stack([1.0 - b1 - b2, b1, b2], axis=-1)
-        inside = np.all(w >= -1e-9, axis=-1) & ~flat
-        first = np.argmax(inside, axis=1)
-        rows = np.arange(len(q))
-        return inside[rows, first], candidates[rows, first], w[rows, first]
+        return np.all(w >= -1e-9, axis=-1) & ~flat, w
 
     def sample(self, x, y, names):
         """Values of the point-data arrays ``names`` at points ``(x, y)`` (``psi`` via ``2 psi``)."""
