@@ -128,3 +128,21 @@ def test_a_point_just_outside_a_net_is_extrapolated_and_one_far_away_is_an_error
     with pytest.raises(NumericalError, match="outside the computed net") as info:
         field.many(np.array([net.x[0]]), np.array([net.y[0] + 10.0]))
     assert info.value.point is not None
+
+
+def test_the_plain_c_benchmark_of_the_interior_node_computes_the_same_nodes(capsys):
+    """benchmarks/interior_node_c.py marches one triangle of dependence by granflow's kernel and by
+    the same unit process in C: both give the same nodes (checksums to the bit where a compiler
+    exists), so its speed ratio compares like with like."""
+    import importlib.util
+    import shutil
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "interior_node_c.py"
+    spec = importlib.util.spec_from_file_location("interior_node_c", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    out = module.main(120, end_to_end=False)
+    assert out["nodes"] == 120 * 119 // 2 and out["granflow"]["sum_p"] > 0.0
+    if shutil.which("gcc") or shutil.which("cc"):
+        assert out["checksums_agree"] and out["c"]["sum_p"] == out["granflow"]["sum_p"]
