@@ -424,7 +424,9 @@ def _outside_the_silo_domain(values: dict) -> str | None:
             return "a passive bin's free-surface corner with phi_w below 3 deg (a known solver failure)"
         return None
     if not passive and values["top"] == "flat" and values["phi_w"] > values["phi"] - 2.0:
-        return "a filling silo's free-surface corner with phi_w above phi - 2 deg (a known solver failure)"
+        if values["surcharge"] == 0.0:
+            return "a filling silo's free-surface corner with phi_w above phi - 2 deg (a known solver failure)"
+        return "a filling silo with phi_w above phi - 2 deg (a known solver failure of its near-rough walls)"
     if passive:
         return None
     phi, phi_w, theta = (math.radians(values[k]) for k in ("phi", "phi_w", "theta_w"))
@@ -435,8 +437,9 @@ def _outside_the_silo_domain(values: dict) -> str | None:
                                 lambda d: up[0] * d[1] - up[1] * d[0] < -1e-12 and d[1] < -1e-12, phi, (-1.0, 1.0))
     sigma_n, tau = Wall(theta + 0.5 * math.pi, phi, phi_w).tractions(1.0, psi_bin)
     if kind == "determinate" and 0.0 <= tau <= math.tan(min(phi_w, phi)) * sigma_n * (1.0 + 1e-12):
-        return ("the hopper wall in the bin's domain of determinacy at the transition (docs/silo.md: the line "
-                "that must leave the wall further down is not built)")
+        return ("the hopper wall in the bin's domain of determinacy at the transition (docs/silo.md: solved where "
+                "the bin's field meets the whole hopper wall; the line that must leave the wall further down "
+                "otherwise is not built)")
     return None
 
 

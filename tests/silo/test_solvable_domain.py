@@ -111,6 +111,8 @@ def test_the_silo_s_documented_domain():
         assert limits.documented_domain(inputs) is None, inputs
     outside = {"a cone below a cylinder": dict(bin_height=2.0, geometry="conical", state="filling"),
                "a filling silo's free-surface corner": dict(bin_height=2.0, state="filling", phi_w=29.0),
+               "a filling silo with phi_w above": dict(bin_height=2.0, state="filling", phi_w=29.0, theta_w=10.0,
+                                                       surcharge=1000.0),
                "a passive bin under a flat top with phi_w above": dict(bin_height=2.0, bin_state="passive",
                                                                       phi_w=29.0, surcharge=1000.0),
                "a passive bin's free-surface corner": dict(bin_height=2.0, bin_state="passive", phi_w=2.0),
