@@ -36,7 +36,7 @@ from ..net.interpolate import TriangulatedField
 from ..physics import corner_transition, wall_tractions
 from ..problem import HopperProblem
 from .geometry import MAX_GENERATIONS, _law
-from .regions import _FlatTop, _friction_admits, _lines_from_the_top_corner, _vertex_loop
+from .regions import _FlatTop, _friction_admits, _lines_from_the_top_corner, _vertex_loop, _wall_read_off
 from .solution import BOUNDARY_CODES, Region, Solution, WallVertexState, _boundary_codes
 from .vertices import _top_corner_fan
 
@@ -90,10 +90,7 @@ def _bin_field_to_the_outlet(problem, law, region, hopper, psi_bin, psi_hopper, 
 
     geo, view = problem.geometry, hopper.hopper
     joint = view.top_corner
-    length = math.hypot(joint[0] - view.x_out, joint[1] - geo.container.outlet_corner[1])
-    s = np.linspace(0.0, length, max(2, math.ceil(length * problem.resolution / joint[1])) + 1)
-    wx, wy = joint[0] + s * view.wall_down[0], joint[1] + s * view.wall_down[1]
-    wp, wpsi = TriangulatedField(region.net, name="region 1").many(wx, wy)
+    wx, wy, wp, wpsi = _wall_read_off(view, region.net, problem.resolution)
     inside = view.inside((wx[-1], wy[-1]), "wall")
     for p, psi in zip(wp[1:], wpsi[1:]):
         entering = any(inside(downstream_direction(psi, law.phi, f, region.orientation)) for f in ("alpha", "beta"))
@@ -108,9 +105,8 @@ def _bin_field_to_the_outlet(problem, law, region, hopper, psi_bin, psi_hopper, 
     transition = {"x": float(joint[0]), "sigma_n_above": above, "sigma_n_below": below,
                   "ratio": below / above if above > 0.0 else None, "structure": "continuous", "k": None}
     below_row = replace(plus_row)  # the same state at T, its row on the hopper's segment (the second at T)
-    solution = Solution(law, (region,), (), psi_hopper, (plus_row, below_row), wall_points=wall_points,
-                        segment_psi=(psi_bin, psi_hopper), transition=transition)
-    return solution
+    return Solution(law, (region,), (), psi_hopper, (plus_row, below_row), wall_points=wall_points,
+                    segment_psi=(psi_bin, psi_hopper), transition=transition)
 
 
 def _bin_region(problem, top) -> Region:

@@ -312,16 +312,25 @@ def _top_state_to_wall(law, hopper, data, boundaries, psi_top, n):
     left, right = (None, boundaries["axis"]) if data.reversed else (boundaries["axis"], None)
     net = march(law, data.orientation, data.row(not data.reversed, data.reversed), left=left, right=right,
                 stop_below=hopper.x_out, max_generations=MAX_GENERATIONS, name="region 1")
-    corner = hopper.top_corner
-    length = math.hypot(corner[0] - hopper.x_out, corner[1] - hopper.container.outlet_corner[1])
-    s = np.linspace(0.0, length, max(2, math.ceil(length * n / corner[1])) + 1)
-    wx, wy = corner[0] + s * hopper.wall_down[0], corner[1] + s * hopper.wall_down[1]
-    wp, wpsi = TriangulatedField(net, name="region 1").many(wx, wy)
+    wx, wy, wp, wpsi = _wall_read_off(hopper, net, n)
     names = ("wall", "axis") if data.reversed else ("axis", "wall")
     region = Region(net, names[0] if left else "none", names[1] if right else "none", data.orientation,
                     "top_state_to_wall")
     return Solution(law, (region,), wall_psi=psi_top,
                     wall_points={"x": wx, "y": wy, "p": wp, "psi": wpsi, "region": np.ones(wx.size, dtype=np.int64)})
+
+
+def _wall_read_off(hopper, net, n):
+    """The wall of ``hopper`` from its segment's top down to the outlet, at ``n`` points per
+    half-width of the top (at least 2 intervals), and ``p, psi`` there read off ``net`` (region 1):
+    ``(x, y, p, psi)``, the segment's top first.  The wall of a region in whose domain of
+    determinacy the wall lies."""
+    top = hopper.top_corner
+    length = math.hypot(top[0] - hopper.x_out, top[1] - hopper.container.outlet_corner[1])
+    s = np.linspace(0.0, length, max(2, math.ceil(length * n / top[1])) + 1)
+    wx, wy = top[0] + s * hopper.wall_down[0], top[1] + s * hopper.wall_down[1]
+    wp, wpsi = TriangulatedField(net, name="region 1").many(wx, wy)
+    return wx, wy, wp, wpsi
 
 
 def _grazing_angle(law, hopper, psi_w):
