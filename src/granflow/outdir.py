@@ -235,7 +235,19 @@ def _writer_alive(folder: Path) -> bool:
         return False
     except OSError:  # e.g. EPERM: a process of another user, alive
         return True
-    return True
+    return not _exited(pid)
+
+
+def _exited(pid: int) -> bool:
+    """Whether the process ``pid`` has exited but is not yet reaped (a zombie: a writer killed a
+    moment ago, whose parent has not waited for it yet, still answers ``kill(pid, 0)``); read
+    from Linux's ``/proc``, False where there is none."""
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii", errors="replace") as f:
+            state = f.read().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state in ("Z", "X")
 
 
 def _is_own(folder: Path) -> bool:

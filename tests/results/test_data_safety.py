@@ -296,6 +296,29 @@ def test_leftovers_of_killed_runs_are_removed_and_nothing_else(tmp_path, fast_re
         sleeper.wait()
 
 
+@pytest.mark.skipif(not Path("/proc/self/stat").is_file(), reason="a zombie is told from /proc (Linux)")
+def test_the_staging_folder_of_a_writer_killed_a_moment_ago_is_removed(tmp_path, fast_result):
+    """A writer killed with SIGKILL is a zombie until its parent reaps it and still answers
+    kill(pid, 0): a run started in that moment removed nothing and left the staging folder (found
+    by killing a run and starting the next within half a second). The zombie counts as gone."""
+    out = tmp_path / "run"
+    writer = subprocess.Popen([sys.executable, "-c", "pass"])
+    try:
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and not outdir._exited(writer.pid):
+            time.sleep(0.01)  # the child has exited and is not reaped (no wait yet): a zombie
+        assert outdir._exited(writer.pid)
+        stale = tmp_path / ".run.granflow-staging-zombie00"
+        stale.mkdir()
+        (stale / outdir.MARKER).write_text(f"granflow staging folder: pid {writer.pid} host "
+                                           f"{__import__('socket').gethostname()}\n")
+        (stale / "field.npz").write_bytes(b"\0" * 4096)
+        granflow.save(fast_result, out, figures=False)
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+    finally:
+        writer.wait()
+
+
 # --------------------------------------------------------------------------------------------
 # sweeps: the table after every case, no worker outliving the sweep
 
