@@ -18,7 +18,6 @@ import numpy as np
 
 import granflow
 from granflow import checks, design, plotting
-from granflow._files import atomic_file
 
 #: Settings for a quick run (the test suite runs every example with these).
 QUICK = {"resolution": 8}
@@ -59,12 +58,7 @@ def main(resolution=24, out="examples-output"):
               f"wall stress just below the transition {stop.transition['sigma_n_below']:.0f} Pa "
               f"(admissible {low:.0f} to {high:.0f} Pa)")
         assert stop.bin_wall["sigma_n"][-1] == stop.transition["sigma_n_above"]
-        ax = plotting.plot_switch_wall_pressure(stop)
-        with atomic_file(Path(out) / "switch_wall_pressure.png", "wb") as handle:
-            ax.figure.savefig(handle, format="png", dpi=110)
-        import matplotlib.pyplot as plt
-
-        plt.close(ax.figure)
+        plotting.write_figure(plotting.plot_switch_wall_pressure(stop), Path(out) / "switch_wall_pressure.png", dpi=110)
     # discharge with the passive bin under the flat top: the bin's saw-tooth wall stress (the hopper
     # below is not built: the line from the transition would cross the bin's last line)
     try:
@@ -73,10 +67,8 @@ def main(resolution=24, out="examples-output"):
         wall = stop.bin_wall
         print(f"passive bin: {len(stop.transition['bin_lines'])} lines; wall stress up to {wall['sigma_n'].max():.0f} Pa, "
               f"{stop.transition['sigma_n_above']:.0f} Pa just above the transition")
-        ax = plotting.plot_switch_wall_pressure(stop)
-        with atomic_file(Path(out) / "passive_bin_wall_pressure.png", "wb") as handle:
-            ax.figure.savefig(handle, format="png", dpi=110)
-        plt.close(ax.figure)
+        plotting.write_figure(plotting.plot_switch_wall_pressure(stop), Path(out) / "passive_bin_wall_pressure.png",
+                              dpi=110)
     return result
 
 

@@ -542,14 +542,13 @@ def plot_massflow_chart(phis=None, ax=None, step=None):
     """Draw the mass-flow boundaries ``theta_c(phi_w)`` of conical hoppers for each ``phi``, like
     Jenike's design charts (:func:`granflow.design.massflow.boundary_curve`; ``phis`` and
     ``step`` default to its ``CHART_PHIS`` and ``CHART_STEP``)."""
+    ax = _axes(ax, figsize=(6.5, 5.5))  # (the Agg backend where none is chosen, then pyplot)
     import matplotlib.pyplot as plt
 
     from .design import massflow
 
     phis = massflow.CHART_PHIS if phis is None else phis
     step = massflow.CHART_STEP if step is None else step
-    if ax is None:
-        _, ax = plt.subplots(figsize=(6.5, 5.5))
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for k, phi in enumerate(phis):
         points = massflow.boundary_curve(phi, step=step)
@@ -573,22 +572,26 @@ def plot_massflow_chart(phis=None, ax=None, step=None):
     return ax
 
 
-def write_massflow_chart(path, phis=None, step=None):
-    """Write the mass-flow chart to ``path`` (PNG) atomically: a temporary file in the same
-    folder, then renamed (``granflow massflow --chart``)."""
-    import matplotlib
+def write_figure(ax, path, dpi=DPI):
+    """Write the figure of ``ax`` to ``path`` as PNG whole or not at all (a temporary file in the
+    same folder, then renamed) and close it; ``ParameterError`` naming ``out`` if it cannot be
+    written."""
+    import matplotlib.pyplot as plt
 
     from ._files import atomic_file
     from .errors import ParameterError
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
     try:
         with atomic_file(path, "wb") as fh:
-            ax = plot_massflow_chart(phis, step=step)
-            ax.figure.savefig(fh, format="png", dpi=130)
-            plt.close(ax.figure)
+            ax.figure.savefig(fh, format="png", dpi=dpi)
     except OSError as exc:
-        raise ParameterError("out", f"cannot write {path!r}: {exc.strerror}") from None
+        raise ParameterError("out", f"cannot write {str(path)!r}: {exc.strerror}") from None
+    finally:
+        plt.close(ax.figure)
     return path
+
+
+def write_massflow_chart(path, phis=None, step=None):
+    """Write the mass-flow chart to ``path`` (PNG) atomically (:func:`write_figure`;
+    ``granflow massflow --chart``)."""
+    return write_figure(plot_massflow_chart(phis, step=step), path, dpi=130)

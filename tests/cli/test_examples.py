@@ -24,9 +24,10 @@ def test_example_runs(script, tmp_path):
     namespace = runpy.run_path(str(script), run_name="granflow_example")
     assert callable(namespace.get("main")), f"{script.name} has no main()"
     settings = dict(namespace.get("QUICK", {"resolution": 8}))
+    before = set(plt.get_fignums())  # (figures another test of this process left open are not the example's)
     start = time.perf_counter()
     namespace["main"](**settings, out=tmp_path)
     print(f"{script.name}: {time.perf_counter() - start:.1f} s")
     written = [p for p in tmp_path.rglob("*.png")]
     assert written, f"{script.name} wrote no figure"
-    assert not plt.get_fignums(), f"{script.name} left figures open"
+    assert set(plt.get_fignums()) <= before, f"{script.name} left figures open"

@@ -105,4 +105,5 @@ def test_chart_is_written_atomically(tmp_path, monkeypatch, capsys):
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "delta = phi = 30 deg" in labels and "delta = phi = 60 deg" in labels
     assert "(deg)" in ax.get_xlabel() and "(deg)" in ax.get_ylabel() and "Mass-flow" in ax.get_title()
+    __import__("matplotlib.pyplot").pyplot.close(ax.figure)
     assert main(["massflow", "--chart", "--out", str(tmp_path / "missing" / "chart.png")]) == 2

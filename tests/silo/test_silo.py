@@ -198,6 +198,9 @@ def test_the_switch_figure_shows_the_bin_and_the_admissible_band_below_the_trans
     assert corners[:, 1].max() == pytest.approx(stop.transition["x"])
     bin_curve = next(line for line in ax.lines if line.get_label() == "granflow, the active bin")
     np.testing.assert_allclose(bin_curve.get_xdata(), stop.bin_wall["sigma_n"] / 1e3)
+    import matplotlib.pyplot as plt
+
+    plt.close(ax.figure)  # (the examples' test checks that no figure is left open in its process)
 
 
 @pytest.mark.parametrize("state", ["active", "passive"])
