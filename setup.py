@@ -1,16 +1,20 @@
 """Build step of granflow: the package metadata is in pyproject.toml; this file adds one step.
 
-After the package is copied to the build folder, its compiled kernels (numba, ``cache=True``) are
-compiled once there, by a small solve in a separate process, and their machine code (numba's
-cache files in ``granflow/net/__pycache__``) goes into the wheel with the sources.  The first
-``granflow hopper`` after ``pip install .`` then loads them instead of compiling them (about 40
-s on two cores).  The machine code is for the machine that builds the wheel: numba checks the
-processor and its own version when it loads an entry, and compiles again where they differ
-(a wheel built elsewhere), so a cache that does not fit costs the compile time, never a wrong
-result.  If the step fails (no compiler back end, an unusual platform), the build goes on
-without it and the kernels are compiled on the first run, as before; ``GRANFLOW_BUILD_KERNELS=0``
-skips it.  An editable install (``pip install -e .``) skips it too: its kernels are cached in the
-source tree on the first run.
+After the package is copied to the build folder, its kernels are compiled there ahead of time into
+the extension module ``granflow/net/_compiled`` (numba's ahead-of-time compiler, run in a separate
+process: ``python -m granflow.net.aot``, about 20 s), with the record of what it was built for
+(``_compiled.json``: the kernel sources' hash, the processor, Python's and numpy's versions).  A
+run where the record matches calls that machine code and never imports numba
+(:mod:`granflow.net.kernels`); where it does not (a wheel built on another processor, other
+versions) the kernels are compiled just in time by numba on the first run, so a wheel that does
+not fit costs the compile time, never a wrong result.  The wheel is therefore tagged for this
+platform (:class:`BinaryDistribution`).  If the step fails (no compiler back end, an unusual
+platform), the build compiles numba's just-in-time kernels instead, by a small solve, and ships
+their cache entries (``granflow/net/__pycache__``), as before; if that fails too, they are
+compiled on the first run.  ``GRANFLOW_BUILD_KERNELS=0`` skips the step.  An editable install
+(``pip install -e .``) skips it too: its kernels are compiled by numba and cached in the source
+tree on the first run (``python -m granflow.net.aot src/granflow/net`` builds the extension in
+place).
 """
 
 import os
@@ -18,7 +22,7 @@ import subprocess
 import sys
 import tempfile
 
-from setuptools import setup
+from setuptools import Distribution, setup
 from setuptools.command.build_py import build_py
 
 #: The solves that compile every kernel: discharge (stress and velocity), filling, a fully rough
@@ -41,19 +45,39 @@ class BuildWithKernels(build_py):
         super().run()
         if getattr(self, "editable_mode", False) or os.environ.get("GRANFLOW_BUILD_KERNELS", "1") == "0":
             return
-        env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "NUMBA_DISABLE_JIT")}
+        env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "NUMBA_DISABLE_JIT",
+                                                                "GRANFLOW_KERNELS")}
         # the build folder first, then what the build environment puts on the path (pip's isolated
         # build environment is a PYTHONPATH of its own)
         env["PYTHONPATH"] = os.pathsep.join([os.path.abspath(self.build_lib)] + [p for p in env.get(
             "PYTHONPATH", "").split(os.pathsep) if p])
+        folder = os.path.join(os.path.abspath(self.build_lib), "granflow", "net")
         with tempfile.TemporaryDirectory(prefix="granflow-build-") as cache:
             env["GRANFLOW_CACHE_DIR"] = cache  # the exact fields it samples stay out of the user's cache
-            print("granflow: compiling the solver's kernels for this machine (about 40 s)", flush=True)
+            env["NUMBA_CACHE_DIR"] = os.path.join(cache, "numba")  # the ahead-of-time build leaves no jit cache
+            print("granflow: compiling the solver's kernels for this machine (about 20 s)", flush=True)
+            done = subprocess.run([sys.executable, "-m", "granflow.net.aot", folder], env=env, capture_output=True,
+                                  text=True)
+            if done.returncode == 0:
+                return
+            print(f"granflow: the kernels could not be compiled ahead of time ({_last_line(done)}); compiling "
+                  "numba's just-in-time kernels instead (about 40 s)", flush=True)
+            del env["NUMBA_CACHE_DIR"]
             done = subprocess.run([sys.executable, "-c", WARM_UP], env=env, capture_output=True, text=True)
         if done.returncode != 0:
-            tail = (done.stderr or "").strip().splitlines()[-1:]
-            print(f"granflow: the kernels were not compiled at build time ({' '.join(tail)}); they will be "
+            print(f"granflow: the kernels were not compiled at build time ({_last_line(done)}); they will be "
                   "compiled on the first run", flush=True)
 
 
-setup(cmdclass={"build_py": BuildWithKernels})
+def _last_line(done):
+    return " ".join((done.stderr or "").strip().splitlines()[-1:])
+
+
+class BinaryDistribution(Distribution):
+    """A distribution with compiled code in it: its wheel is tagged for this platform and Python."""
+
+    def has_ext_modules(self):
+        return True
+
+
+setup(cmdclass={"build_py": BuildWithKernels}, distclass=BinaryDistribution)

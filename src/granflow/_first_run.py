@@ -1,6 +1,7 @@
 """Whether this run compiles the solver's kernels, so that the command line can say so first.
 
-numba compiles the kernels of :mod:`granflow.net` (its modules ``_nodes``, ``_line``, ``_mesh``,
+Nothing is compiled where the kernels built ahead of time at install fit this machine
+(:func:`granflow.net.kernels.backend` is ``"aot"``).  Else numba compiles the kernels of :mod:`granflow.net` (its modules ``_nodes``, ``_line``, ``_mesh``,
 ``_march``, ``_velocity``) where no cache entry fits and caches the machine code on disk
 (``cache=True``): next to each module in ``__pycache__`` when that folder is writable (where
 ``pip install .`` puts the entries it compiled while building: ``setup.py``), else in numba's
@@ -23,15 +24,21 @@ PROBE = "march_region"
 
 
 def kernels_need_compiling(source: Path | None = None) -> bool:
-    """True unless an index of :data:`PROBE` that numba would load (its numba version, the stamp
-    of the kernels beside ``source``, a version compiled for this processor) exists."""
+    """False where the ahead-of-time kernels are used (``source`` not given); else True unless an
+    index of :data:`PROBE` that numba would load (its numba version, the stamp of the kernels
+    beside ``source``, a version compiled for this processor) exists."""
+    if source is None:
+        from .net import kernels
+
+        if kernels.backend() == "aot":
+            return False
     source = Path(source) if source is not None else Path(__file__).parent / "net" / "_march.py"
     if not source.is_file():
         return False  # no source file (a frozen install): nothing to say
     import numba
     from numba.core.registry import cpu_target
 
-    from .net._cache import stamp
+    from .net.kernels import stamp
 
     wanted = (numba.__version__, stamp(source.parent), cpu_target.target_context.codegen().magic_tuple())
     pattern = f"{source.stem}.{PROBE}-*.nbi"

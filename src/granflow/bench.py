@@ -124,9 +124,9 @@ def _folder_bytes(folder):
 
 def _first_run():
     """The first ``granflow hopper`` after an install: the kernels as the install left them
-    (compiled for this machine when the wheel was built, ``setup.py``) and an empty granflow
-    cache; and, apart, the same with an empty numba cache too (what the build step pays, and what
-    a first run pays where the build could not compile)."""
+    (compiled ahead of time for this machine when the wheel was built, ``setup.py``) and an empty
+    granflow cache; and, apart, the same on numba's just-in-time path with an empty numba cache
+    (what a first run pays where the build could not compile ahead of time)."""
     first = _timed_hopper(numba_cache=False)
     cold = _timed_hopper(numba_cache=True)
     return {"first_run_seconds": first[0], "first_run_compile_s": first[1],
@@ -135,7 +135,7 @@ def _first_run():
 
 def _timed_hopper(numba_cache):
     """Wall time and ``compile_s`` of a fresh ``granflow hopper`` (figures included) with an empty
-    granflow cache, and an empty numba cache if ``numba_cache``."""
+    granflow cache, and numba's just-in-time kernels with an empty numba cache if ``numba_cache``."""
     import os
     from pathlib import Path
 
@@ -143,7 +143,7 @@ def _timed_hopper(numba_cache):
         env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
         env["GRANFLOW_CACHE_DIR"] = f"{folder}/granflow"
         if numba_cache:
-            env["NUMBA_CACHE_DIR"] = f"{folder}/numba"
+            env["NUMBA_CACHE_DIR"], env["GRANFLOW_KERNELS"] = f"{folder}/numba", "jit"
         start = time.perf_counter()
         subprocess.run([sys.executable, "-m", "granflow", "hopper", "--out", f"{folder}/run"], check=True,
                        capture_output=True, env=env)

@@ -131,7 +131,7 @@ def _region_cells(field, nodes=None, dtype=None):
     region whose cells' total area is negative has every cell reversed.  ``nodes``: the
     :func:`_region_nodes` of the field, if already found; ``dtype``: the integer type of the
     cells (int64 by default), each region's converted as soon as it is built."""
-    from .net import _cells
+    from .net import kernels
 
     x, y = (np.ascontiguousarray(field[k], dtype=float) for k in ("x", "y"))
     # the net indices in their own type (int32 in a result): no int64 copy of them
@@ -139,7 +139,7 @@ def _region_cells(field, nodes=None, dtype=None):
     nodes = _region_nodes(field["region"]) if nodes is None else nodes
     out = {}
     for region, sel in nodes.items():
-        cells = _cells.region_cells(x, y, a, b, sel)
+        cells = kernels.region_cells(x, y, a, b, sel)
         out[region] = cells if dtype is None else tuple(c.astype(dtype) for c in cells)
     return out
 
@@ -153,21 +153,21 @@ def _boundary_loop(cells, nodes, local=None):
     simple loop (a pinch point, holes).  ``local``: an array numbering each node of ``nodes``
     from 0 (any length covering them), if already made.
     """
-    from .net import _cells
+    from .net import kernels
 
     quads, triangles = (np.ascontiguousarray(c, dtype=np.int64).reshape(-1, w) for c, w in zip(cells, (4, 3)))
     if local is None:
         local = np.full(int(np.max(nodes)) + 1 if len(nodes) else 0, -1, dtype=np.int32)
         local[nodes] = np.arange(len(nodes))
-    loop, ok = _cells.boundary_loop(quads, triangles, local, len(nodes))
+    loop, ok = kernels.boundary_loop(quads, triangles, local, len(nodes))
     return loop if ok else None
 
 
 def _distance_to_polyline(points, line):
     """Distance of each point ``(n, 2)`` to the polyline ``(m, 2)`` (compiled)."""
-    from .net import _cells
+    from .net import kernels
 
-    return _cells.polyline_distance(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(line, dtype=float))
+    return kernels.polyline_distance(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(line, dtype=float))
 
 
 def gap_cells(field, cells, line_points, nodes=None, local=None):
@@ -199,7 +199,7 @@ def gap_cells(field, cells, line_points, nodes=None, local=None):
         Counter-clockwise triangles; nonnegative entries are node numbers, negative ones line
         points.
     """
-    from .net import _cells
+    from .net import kernels
 
     if nodes is None:
         nodes = np.unique(np.concatenate([np.ravel(c) for c in cells]))
@@ -217,7 +217,7 @@ def gap_cells(field, cells, line_points, nodes=None, local=None):
         arcs.append(order[:stop + 1])
     front = min(arcs, key=lambda arc: float(np.mean(distance[np.isin(loop, arc)])))
     F = np.column_stack([field["y"][front], field["x"][front]])
-    tri = _cells.loft(np.ascontiguousarray(front, dtype=np.int64), F, L)
+    tri = kernels.loft(np.ascontiguousarray(front, dtype=np.int64), F, L)
     at = np.maximum(tri, 0)
     corners = np.where(tri[..., None] >= 0, np.stack([field["y"][at], field["x"][at]], axis=-1),
                        L[np.maximum(-1 - tri, 0)])

@@ -195,12 +195,17 @@ def test_region_that_cannot_be_built_exits_1_and_writes_nothing(tmp_path, monkey
     assert not any(tmp_path.iterdir())  # no half-written staging folder either
 
 
+#: The environment of a process that takes numba's just-in-time kernels whatever is installed.
+_JIT = {**os.environ, "GRANFLOW_KERNELS": "jit"}
+
+
 def test_compiled_kernels_are_cached_for_the_next_process():
-    """A second process loads the kernels from numba's disk cache instead of compiling them."""
+    """On the just-in-time path (granflow.net.kernels) a second process loads the kernels from
+    numba's disk cache instead of compiling them."""
     probe = ("import granflow; from granflow.net import _march; granflow.solve_hopper(resolution=6); "
              "s = _march.march_region.stats; print(sum(s.cache_hits.values()), sum(s.cache_misses.values()))")
     for _ in range(2):  # the first process may compile (and write the cache); the second must not
-        out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+        out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, env=_JIT)
     hits, misses = (int(v) for v in out.stdout.split())
     assert hits >= 1 and misses == 0
 
@@ -215,7 +220,7 @@ def test_loading_the_kernels_does_not_refresh_numba_s_compiler():
              "'numba.np.random' in sys.modules, 'scipy.linalg' in sys.modules, "
              "numba.njit(lambda x: x.sum())(numba.typed.List([1.0, 2.5])[0] + __import__('numpy').ones(3)))")
     for _ in range(2):  # the first process may compile (and write the cache); the second must not
-        out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+        out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, env=_JIT)
     hits, *rest = out.stdout.split()
     assert int(hits) >= 1 and rest == ["0", "False", "False", "6.0"], out.stdout
 
@@ -285,7 +290,8 @@ def test_an_edit_of_one_kernel_module_recompiles_them_all(tmp_path):
 
 
 def test_installed_kernels_are_cached_after_a_run():
-    """After the suite's first solve the real kernels' cache is warm (the check finds it)."""
+    """After a solve the real kernels need no compiling (the check finds them: the ahead-of-time
+    kernels, or numba's warm cache)."""
     import granflow
     from granflow._first_run import kernels_need_compiling
 
@@ -301,13 +307,21 @@ def test_the_hopper_command_says_it_compiles_before_a_cold_run(tmp_path, monkeyp
     assert _first_run.MESSAGE in capsys.readouterr().err
 
 
-def test_compile_time_is_measured_apart_from_the_solve():
+def test_compile_time_is_measured_apart_from_the_solve(monkeypatch):
     """``runtime_s`` leaves out numba's compilation: the timer of solve_hopper sees a function
-    compiled inside it, and a warm solve reports no compile time."""
+    compiled inside it, and a warm solve reports no compile time; with the ahead-of-time kernels
+    the timer imports nothing and sees nothing."""
     import numba
 
     import granflow
+    from granflow.net import kernels
     from granflow.silo import solve
+
+    monkeypatch.setattr(kernels, "backend", lambda: "aot")
+    with solve._kernel_compile_timer() as timer:
+        assert numba.njit(lambda x: 3.0 * x)(1.5) == 4.5
+    assert not timer.done and timer.duration == 0.0
+    monkeypatch.setattr(kernels, "backend", lambda: "jit")
 
     @numba.njit
     def _fresh(x):
@@ -322,18 +336,22 @@ def test_compile_time_is_measured_apart_from_the_solve():
 
 
 def test_a_built_install_ships_the_kernels_compiled_for_this_machine():
-    """``pip install .`` compiles the kernels while building the wheel (setup.py) and installs
-    numba's cache entries with the package, so the first run loads them.  Checked where granflow
-    runs from an installed wheel (CI's ``.ci/run``); a source checkout compiles them in place."""
+    """``pip install .`` compiles the kernels ahead of time while building the wheel (setup.py) and
+    installs the extension module and its record with the package, so that every run, the first
+    one included, calls them without compiling or importing numba.  Checked where granflow runs
+    from an installed wheel (CI's ``.ci/run``); a source checkout compiles them in place."""
     from importlib import metadata
 
     import granflow
     from granflow._first_run import kernels_need_compiling
+    from granflow.net import kernels
 
     files = metadata.files("granflow") or []
     if not any(str(f).endswith("granflow/__init__.py") and f.locate().resolve() == Path(granflow.__file__).resolve()
                for f in files):
         pytest.skip("granflow runs from a source tree (an editable install), not from a built wheel")
-    shipped = [str(f) for f in files if str(f).endswith(".nbi")]
-    assert any("_march.march_region" in name for name in shipped), shipped[:5]
+    shipped = [str(f) for f in files]
+    assert any("granflow/net/_compiled." in name and name.endswith((".so", ".pyd")) for name in shipped), shipped[:5]
+    assert "granflow/net/_compiled.json" in [name.replace("\\", "/") for name in shipped]
+    assert kernels.backend() == "aot"
     assert not kernels_need_compiling()

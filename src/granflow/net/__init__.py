@@ -15,21 +15,22 @@ it generation by generation into a :class:`Net`.  Its modules:
   net read between its nodes on its own triangles;
 * :mod:`granflow.net.corner` -- the free-surface corner region of a (nearly) fully rough wall,
   traced in its exact corner field instead of marched;
-* the compiled kernels (numba, ``cache=True``: compiled on the first run, then loaded from the
-  disk cache), grouped by technology: ``_nodes`` (unit processes), ``_line`` (the
+* the compiled kernels, grouped by technology: ``_nodes`` (unit processes), ``_line`` (the
   discontinuity node), ``_mesh`` (triangles, point location, interpolation), ``_march`` (the
   march of one region), ``_velocity`` (node gradients, the velocity march), ``_cells`` (the
-  cells of a result's nets, for ``field.vtu``) and ``_codes``
-  (their status codes and constants); ``_cache`` gives their disk cache one stamp, the hash of
-  all of them (a kernel's cache entry holds the kernels it calls in other modules).
+  cells of a result's nets, for ``field.vtu``) and ``_codes`` (their status codes and
+  constants); the rest of granflow calls them through :mod:`granflow.net.kernels`, which takes
+  them from the extension module built ahead of time at install (:mod:`granflow.net.aot`) or
+  else from numba's just-in-time compiler (``cache=True``; ``_cache`` gives their disk cache
+  one stamp, the hash of all of them: a kernel's cache entry holds the kernels it calls in
+  other modules).
 
-Dependencies.  The layer imports numpy, numba, scipy (the traced corner only),
+Dependencies.  The layer imports numpy, numba (on the just-in-time path only), scipy (the traced corner only),
 :mod:`granflow.physics` and :mod:`granflow.errors`, and nothing else of granflow: not the
 orchestration (:mod:`granflow.silo`), the exact fields, the results, the command line or the
 presentation modules, which import it.
 """
 
-from . import _cache  # noqa: F401  (first: the kernels' cache stamp, before any kernel is defined)
 from .boundaries import CharacteristicBoundary, ChainBoundary, DiscontinuityBoundary, LineBoundary, PrescribedBoundary
 from .region import CauchyData, Net, Row, march
 

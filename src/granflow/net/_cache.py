@@ -21,33 +21,11 @@ refreshes the compiler itself (numba's ``compile_extra``), so a miss still compi
 from __future__ import annotations
 
 import functools
-import hashlib
 from pathlib import Path
 
 from numba.core import caching
 
-#: The folder of the kernel modules.
-FOLDER = Path(__file__).resolve().parent
-
-
-def kernel_sources(folder=FOLDER):
-    """The kernel modules: ``_*.py`` in ``folder``."""
-    return sorted(path for path in Path(folder).glob("_*.py") if path.name != "__init__.py")
-
-
-def stamp(folder=FOLDER):
-    """The hash of all the kernel modules' sources."""
-    paths = kernel_sources(folder)
-    return _stamp(tuple((str(p), p.stat().st_mtime_ns, p.stat().st_size) for p in paths))
-
-
-@functools.lru_cache(maxsize=None)
-def _stamp(files):
-    digest = hashlib.sha256()
-    for path, _, _ in files:  # (the time stamps and sizes key the memo only)
-        digest.update(Path(path).name.encode())
-        digest.update(Path(path).read_bytes())
-    return digest.digest()
+from .kernels import FOLDER, kernel_sources, stamp  # noqa: F401  (numba-free: the ahead-of-time path checks it)
 
 
 class _Stamped:

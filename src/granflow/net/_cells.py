@@ -21,6 +21,8 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _cache  # noqa: F401  (first: the cache stamp of the kernels, before any is defined)
+
 #: The corners of a cell from its anchor ``(a, b)``: ``(a + _DA[c], b + _DB[c])``, counter-clockwise.
 _DA = (0, 1, 1, 0)
 _DB = (0, 0, 1, 1)

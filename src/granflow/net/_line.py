@@ -27,6 +27,7 @@ import math
 
 from numba import njit
 
+from . import _cache  # noqa: F401  (first: the cache stamp of the kernels, before any is defined)
 from ._codes import (LINE_DEGENERATE_JACOBIAN, LINE_FROM_DOWNSTREAM, LINE_NEGATIVE_PRESSURE, LINE_NO_CONVERGENCE,
                      LINE_NO_INTERSECTION, LINE_SEARCH_FAILED, LINE_SINGULAR_JACOBIAN, LINE_TURNS_BACK, OK, OUTSIDE_NET)
 from ._mesh import interpolate, locate

@@ -15,6 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _cache  # noqa: F401  (first: the cache stamp of the kernels, before any is defined)
 from ._codes import (_BIG, _NLC, CROSSING_BETA, LINE_TYPE, OK, OUTSIDE_NET, SEG_CHARACTERISTIC, SEG_DISCONTINUITY,
                      SEG_LINE, SEG_NONE, SEG_PRESCRIBED, STOP_EXHAUSTED, STOP_MAX_GENERATIONS, STOP_OUTLET)
 from ._line import line_node, type_margin

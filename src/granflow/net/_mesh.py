@@ -14,6 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _cache  # noqa: F401  (first: the cache stamp of the kernels, before any is defined)
 from ._codes import _BIG
 
 

@@ -18,6 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _cache  # noqa: F401  (first: the cache stamp of the kernels, before any is defined)
 from ._codes import (BOUNDARY_ALONG, BOUNDARY_LEAVES, BOUNDARY_NOT_FINITE, BOUNDARY_NO_CONVERGENCE, CROSSING_ALPHA,
                      CROSSING_BETA, INTERIOR_NOT_FINITE, INTERIOR_NO_CONVERGENCE, OK, _BIG)
 

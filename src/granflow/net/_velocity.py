@@ -13,6 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _cache  # noqa: F401  (first: the cache stamp of the kernels, before any is defined)
 from ._codes import GRADIENT_SINGULAR, NO_VELOCITY_CONDITION, OK, OUTSIDE_NET, VELOCITY_NOT_FINITE
 from ._mesh import _row_index, interpolate, locate
 

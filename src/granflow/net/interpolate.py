@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import NumericalError
-from . import _mesh
+from . import kernels
 
 
 class TriangulatedField:
@@ -55,12 +55,12 @@ class TriangulatedField:
         """``(v1, v2, None, simplex)`` at ``(x, y)``; ``simplex`` (a triangle index) is kept if given."""
         tri, nbr = self.triangles
         if simplex is None:
-            found = _mesh.locate(self._px, self._py, tri, nbr, float(x), float(y), self._last)
+            found = kernels.locate(self._px, self._py, tri, nbr, float(x), float(y), self._last)
             if found == -1:
                 raise NumericalError(f"the point lies outside the computed net of {self.name}", point=(x, y))
             simplex = found if found >= 0 else -2 - found
         self._last = simplex
-        a, b = _mesh.interpolate(self._px, self._py, self._v1, self._v2, tri, simplex, float(x), float(y))
+        a, b = kernels.interpolate(self._px, self._py, self._v1, self._v2, tri, simplex, float(x), float(y))
         return a, b, None, simplex
 
     def __call__(self, x, y):
@@ -72,7 +72,7 @@ class TriangulatedField:
         tri, nbr = self.triangles
         x = np.ascontiguousarray(x, dtype=float)
         y = np.ascontiguousarray(y, dtype=float)
-        a, b, bad = _mesh.interpolate_many(self._px, self._py, self._v1, self._v2, tri, nbr, x, y)
+        a, b, bad = kernels.interpolate_many(self._px, self._py, self._v1, self._v2, tri, nbr, x, y)
         if bad >= 0:
             raise NumericalError(f"the point lies outside the computed net of {self.name}",
                                  point=(x[bad], y[bad]))

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import CharacteristicCurveError, CrossingCharacteristicsError, ParameterError
-from . import _codes, _march, _mesh, unitprocess
+from . import _codes, kernels, unitprocess
 from .boundaries import _Encoding
 
 
@@ -128,8 +128,8 @@ class Net:
         """
         cached = self.stats.get("triangles")
         if cached is None:
-            tri = _mesh.net_triangles(self.x, self.y, self.row_start, self.row_n0)
-            cached = (tri, _mesh.triangle_neighbours(tri, self.node_count))
+            tri = kernels.net_triangles(self.x, self.y, self.row_start, self.row_n0)
+            cached = (tri, kernels.triangle_neighbours(tri, self.node_count))
             self.stats["triangles"] = cached
         return cached
 
@@ -281,7 +281,7 @@ def march(law, orientation, first_row, left=None, right=None, stop_below=None, m
                        np.empty((0, 3), dtype=np.int32))
         plus_same = True
     row = first_row
-    result = _march.march_region(
+    result = kernels.march_region(
         law.kernel_parameters(), float(orientation[0]), float(orientation[1]),
         np.ascontiguousarray(row.x, dtype=float), np.ascontiguousarray(row.y, dtype=float),
         np.ascontiguousarray(row.p, dtype=float), np.ascontiguousarray(row.psi, dtype=float),

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import CharacteristicCurveError, ConvergenceError, CrossingCharacteristicsError, NumericalError
-from . import _codes, _nodes
+from . import _codes, kernels
 
 DEFAULT_TOL = 1e-12
 DEFAULT_MAX_ITER = 60
@@ -92,7 +92,7 @@ def interior_nodes(law, orientation, a, b, tol=DEFAULT_TOL, max_iter=DEFAULT_MAX
     x, y, p, psi : ndarray
     """
     arrays = [np.ascontiguousarray(np.atleast_1d(v), dtype=float) for v in (*a, *b)]
-    xc, yc, pc, psic, status, k = _nodes.interior_many(law.kernel_parameters(), float(orientation[0]),
+    xc, yc, pc, psic, status, k = kernels.interior_many(law.kernel_parameters(), float(orientation[0]),
                                                        float(orientation[1]), *arrays, float(tol), int(max_iter))
     if status != _codes.OK:
         error = error_for(status, where, (xc[k], yc[k]))

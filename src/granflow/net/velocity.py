@@ -33,7 +33,7 @@ import math
 import numpy as np
 
 from ..errors import NumericalError
-from . import _codes, _velocity
+from . import _codes, kernels
 
 
 def characteristic_residuals(grad_u, u, psi, grad_psi, phi):
@@ -70,7 +70,7 @@ def node_gradient(net, *values, at=None):
     """
     fields = np.ascontiguousarray(np.vstack([np.asarray(v, dtype=float) for v in values]))
     at = np.ones(net.node_count, dtype=np.bool_) if at is None else np.ascontiguousarray(at, dtype=np.bool_)
-    gx, gy, bad = _velocity.node_gradients(net.x, net.y, fields, net.row_start, net.row_n0, at)
+    gx, gy, bad = kernels.node_gradients(net.x, net.y, fields, net.row_start, net.row_n0, at)
     if bad >= 0:
         raise NumericalError(f"cannot fit a node gradient in {net.name}: isolated nodes", net.name,
                              (net.x[bad], net.y[bad]))
@@ -181,7 +181,7 @@ def march_velocity(net, phi, first_u, first_v, left=None, right=None, name="regi
     first = int(net.row_start[1])
     u0 = np.broadcast_to(np.asarray(first_u, dtype=float), (first,)).copy()
     v0 = np.broadcast_to(np.asarray(first_v, dtype=float), (first,)).copy()
-    u, v, grad, plus_values, status, k = _velocity.march_velocity(
+    u, v, grad, plus_values, status, k = kernels.march_velocity(
         net.x, net.y, net.psi, net.kind, net.row_start, net.row_n0, gx, gy, exact is None, at, u0, v0, float(phi),
         float(net.orientation[0]), float(net.orientation[1]), left_kind, left_dir, right_kind, right_dir, normals,
         *plus, bool(axisymmetric))

@@ -70,10 +70,27 @@ def _kernel_compile_timer():
     """A context that measures the time numba spends compiling the kernels inside it (numba's
     ``numba:compile`` event, nested calls counted once: :class:`numba.core.event.TimingListener`),
     so that ``runtime_s`` is the solve alone; loading them from numba's disk cache fires no such
-    event and stays in ``runtime_s``."""
+    event and stays in ``runtime_s``.  With the kernels built ahead of time nothing is compiled
+    and numba is not imported: a timer that saw nothing (:class:`_NoCompile`)."""
+    from ..net import kernels
+
+    if kernels.backend() == "aot":
+        return _NoCompile()
     from numba.core import event
 
     return event.install_listener("numba:compile", event.TimingListener())
+
+
+class _NoCompile:
+    """The compile timer of the ahead-of-time kernels: ``done`` false, ``duration`` 0."""
+
+    done, duration = False, 0.0
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
 
 
 #: The radial top's net is marched again from an arc twice as fine after a fold (see

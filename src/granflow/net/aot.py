@@ -1,0 +1,54 @@
+"""Build the ahead-of-time kernels: ``python -m granflow.net.aot FOLDER`` (what ``setup.py`` runs).
+
+Compiles the entry points of :data:`granflow.net.kernels.ENTRY_POINTS`, with every kernel they
+call, into the extension module ``_compiled`` in ``FOLDER`` with numba's ahead-of-time compiler
+(:mod:`numba.pycc`), for this machine's processor (``target_cpu = "host"``: the machine code of the
+just-in-time path, about 6 % faster than a generic x86-64 build on the default hopper), then
+writes ``_compiled.json`` (:func:`granflow.net.kernels.record`) beside it; the record is written
+last, so a build cut short leaves an extension that is never used.  Each entry point is first
+compiled just in time for its argument types, which gives numba the type of its result.  About
+20 s on two cores.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import sys
+from pathlib import Path
+
+from . import kernels
+
+
+def build(folder) -> Path:
+    """Compile the extension module and its record into ``folder``; returns the record's path."""
+    import warnings
+
+    from numba import types
+    from numba.core.errors import NumbaPendingDeprecationWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NumbaPendingDeprecationWarning)  # numba.pycc's own notice
+        from numba.pycc import CC
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / kernels.RECORD).unlink(missing_ok=True)
+    cc = CC(kernels.COMPILED)
+    cc.output_dir = str(folder)
+    cc.target_cpu = "host"
+    cc.verbose = False
+    package = kernels.__name__.rsplit(".", 1)[0]
+    for name, (module, arguments) in kernels.ENTRY_POINTS.items():
+        function = getattr(importlib.import_module(f"{package}.{module}"), name)
+        argument_types = tuple(eval(f"[{arguments}]", {"__builtins__": {}}, vars(types)))  # noqa: S307 - our own table
+        function.compile(argument_types)
+        signature = function.overloads[argument_types].signature
+        cc.export(name, signature)(function.py_func)
+    cc.compile()
+    path = folder / kernels.RECORD
+    path.write_text(json.dumps(kernels.record()))
+    return path
+
+
+if __name__ == "__main__":  # pragma: no cover - run by setup.py in a process of its own
+    print(build(sys.argv[1]))
