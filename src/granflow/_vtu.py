@@ -100,9 +100,10 @@ def _write_compressed(fh, parts, pool):
     fh.write(base64.b64encode(header.tobytes()))
     carry = b""
     while done:
-        run = [carry]
-        while done and sum(len(b) for b in run) < _BATCH:
+        run, size = [carry], len(carry)
+        while done and size < _BATCH:
             run.append(done.popleft())
+            size += len(run[-1])
         run = b"".join(run)
         cut = len(run) - len(run) % 3 if done else len(run)
         fh.write(base64.b64encode(run[:cut]))
@@ -158,7 +159,7 @@ def write_mesh(path, points, blocks, point_data, cell_data, release=False):
                    for start, c in zip(np.concatenate([[0], ends[:-1]]).astype(kind), flat)]
         _write_array(fh, "offsets", offsets, pool)
         del offsets
-        _write_array(fh, "types", [np.full(len(c), _VTK_TYPES[name], dtype=np.int64) for name, block in pieces
+        _write_array(fh, "types", [np.full(len(c), _VTK_TYPES[name], dtype=np.uint8) for name, block in pieces
                                    for c in block if len(c)], pool)
         del pieces, flat
         fh.write(b"</Cells>\n<PointData>\n")

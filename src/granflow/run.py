@@ -73,8 +73,18 @@ def _write_fields(result, staging, figures):
     # the cells and point data once, for field.vtu and the figures; without figures field.vtu
     # makes and writes its arrays one at a time (a large run's memory stays near the result's)
     mesh = export.net_mesh(result) if figures else None
-    export.write_vtu(result, staging, mesh=mesh)
-    names = plotting.save_figures(result, staging, mesh=mesh) if figures else []
+    if not figures:
+        export.write_vtu(result, staging, mesh=mesh)
+        names = []
+    else:  # field.vtu on a thread while the figures are drawn (its zlib runs without the interpreter lock)
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(1) as pool:
+            written = pool.submit(export.write_vtu, result, staging, mesh=mesh)
+            try:
+                names = plotting.save_figures(result, staging, mesh=mesh)
+            finally:
+                written.result()  # (its error, if any, raised here: the folder is then not committed)
     report.write_report(result.summary, staging, names)
 
 

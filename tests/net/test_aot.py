@@ -57,6 +57,35 @@ def test_ahead_of_time_and_just_in_time_kernels_give_the_same_hopper(built, monk
             np.testing.assert_allclose(result.field[key], reference.field[key], rtol=1e-12, atol=1e-12)
 
 
+def test_the_ahead_of_time_kernels_release_the_interpreter_lock(built):
+    """While a kernel runs on one thread, another runs Python: the command line overlaps the
+    solve with matplotlib's import, and field.vtu with the figures.  The main thread's longest
+    pause stays well below one kernel call (it would last the whole call with the lock held)."""
+    import threading
+    import time
+
+    module = _load(built[0])
+    regions = granflow.solve_hopper(resolution=96, state="filling").solution.regions
+    net = max((region.net for region in regions), key=lambda net: net.node_count)
+    tri = module.net_triangles(net.x, net.y, net.row_start, net.row_n0)
+    start = time.perf_counter()
+    module.triangle_neighbours(tri, net.node_count)
+    call = time.perf_counter() - start
+
+    def work():
+        for _ in range(10):
+            module.triangle_neighbours(tri, net.node_count)
+
+    worker = threading.Thread(target=work)
+    last = time.perf_counter()
+    worker.start()
+    pause = 0.0
+    while worker.is_alive():
+        now = time.perf_counter()
+        pause, last = max(pause, now - last), now
+    assert call > 0.01 and pause < 0.5 * call, (call, pause)
+
+
 def test_a_record_that_does_not_fit_leaves_the_kernels_to_numba(tmp_path, monkeypatch):
     """No record, an unreadable one, or one of other sources or another processor: numba's."""
     monkeypatch.setattr(kernels, "FOLDER", tmp_path)

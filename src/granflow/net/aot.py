@@ -5,7 +5,10 @@ call, into the extension module ``_compiled`` in ``FOLDER`` with numba's ahead-o
 (:mod:`numba.pycc`), for this machine's processor (``target_cpu = "host"``: the machine code of the
 just-in-time path, about 6 % faster than a generic x86-64 build on the default hopper), then
 writes ``_compiled.json`` (:func:`granflow.net.kernels.record`) beside it; the record is written
-last, so a build cut short leaves an extension that is never used.  Each entry point is first
+last, so a build cut short leaves an extension that is never used.  The exported functions
+release the interpreter lock while they run (as numba's ``nogil=True``; they touch no Python
+object), so that the command line can import matplotlib, or write ``field.vtu``, on another
+thread meanwhile.  Each entry point is first
 compiled just in time for its argument types, which gives numba the type of its result.  About
 20 s on two cores.
 """
@@ -44,10 +47,37 @@ def build(folder) -> Path:
         function.compile(argument_types)
         signature = function.overloads[argument_types].signature
         cc.export(name, signature)(function.py_func)
-    cc.compile()
+    with _releasing_the_gil():
+        cc.compile()
     path = folder / kernels.RECORD
     path.write_text(json.dumps(kernels.record()))
     return path
+
+
+def _releasing_the_gil():
+    """A context in which numba.pycc compiles its wrappers to release the interpreter lock:
+    numba.pycc builds its flags from ``numba.pycc.compiler.Flags`` and offers no option of its
+    own for it, so that name is replaced by a subclass that sets it, for the build only."""
+    import contextlib
+
+    from numba.pycc import compiler
+
+    @contextlib.contextmanager
+    def context():
+        original = compiler.Flags
+
+        class Flags(original):
+            def __init__(self, *args, **kwargs):
+                super().__init__(*args, **kwargs)
+                self.release_gil = True
+
+        compiler.Flags = Flags
+        try:
+            yield
+        finally:
+            compiler.Flags = original
+
+    return context()
 
 
 if __name__ == "__main__":  # pragma: no cover - run by setup.py in a process of its own
