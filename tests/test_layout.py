@@ -71,7 +71,7 @@ ABOVE_EXACT = {"silo", "net", "corner_net", "interpolate", "_kernels", "unitproc
 
 
 def test_the_exact_solutions_import_nothing_above_their_layer():
-    allowed = {"physics", "errors", "_files", "_version"}
+    allowed = {"physics", "errors", "progress", "_files", "_version"}  # (progress: a leaf, it imports nothing)
     found = {}
     for name, tree in _package_trees(EXACT).items():
         outside = {m for m in _granflow_imports(tree) if not m.startswith("exact.")}

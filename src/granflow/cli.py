@@ -130,6 +130,7 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 0
+    stop_listening = _show_progress() if args.command != "sweep" else None  # (a sweep has its progress bar)
     try:
         return _COMMANDS[args.command](args)
     except ParameterError as exc:
@@ -157,6 +158,20 @@ def main(argv=None) -> int:
         _say(f"granflow: internal error (a bug, please report it; GRANFLOW_DEBUG=1 shows the traceback): "
              f"{type(exc).__name__}: {exc}{_origin(exc)}")
         return EXIT_NUMERICAL
+    finally:
+        if stop_listening is not None:
+            stop_listening()
+
+
+def _show_progress(stream=None):
+    """Show the notices of slow one-time steps (:mod:`granflow.progress`) as lines on ``stream``
+    (standard error) when it is a terminal; returns the function that stops it, or ``None``."""
+    from . import progress
+
+    stream = sys.stderr if stream is None else stream
+    if not getattr(stream, "isatty", lambda: False)():
+        return None
+    return progress.listen(lambda message: print(f"granflow: {message}", file=stream, flush=True))
 
 
 def _numerical_failure(exc: NumericalError) -> str:

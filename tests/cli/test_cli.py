@@ -355,3 +355,43 @@ def test_a_built_install_ships_the_kernels_compiled_for_this_machine():
     assert "granflow/net/_compiled.json" in [name.replace("\\", "/") for name in shipped]
     assert kernels.backend() == "aot"
     assert not kernels_need_compiling()
+
+
+def test_a_slow_first_step_says_what_it_does_on_a_terminal(tmp_path, monkeypatch):
+    """Shooting the free-surface corner field for new angles takes a second or more the first
+    time: ``granflow hopper`` says so on standard error when that is a terminal, once; with the
+    root cached the next run says nothing; where standard error is not a terminal (a pipe, a
+    log) nothing is shown, and the Python API never prints."""
+    import io
+
+    from granflow import cli, progress
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    monkeypatch.setenv("GRANFLOW_CACHE_DIR", str(tmp_path / "cache"))
+    angles = ["--theta-w", "21.3", "--phi", "33.1", "--phi-w", "12.7", "--resolution", "8", "--no-figures"]
+    heard = []
+    stop = progress.listen(heard.append)
+    try:
+        import granflow
+
+        granflow.solve_hopper(theta_w=21.3, phi=33.1, phi_w=12.7, resolution=8)
+    finally:
+        stop()
+    once = "for these angles (once: the next runs with them read it from the cache)"
+    assert heard == [f"computing the free-surface corner field {once}", f"computing Jenike's radial field {once}"]
+    for terminal in (True, False):
+        stream = Terminal() if terminal else io.StringIO()
+        stop = cli._show_progress(stream)
+        assert (stop is not None) == terminal
+        if stop is not None:
+            progress.say("computing something")
+            stop()
+        progress.say("not shown")
+        assert stream.getvalue() == ("granflow: computing something\n" if terminal else "")
+    # the command: in a fresh process the field is read from the disk cache now, nothing to say
+    out = subprocess.run([sys.executable, "-m", "granflow", "hopper", *angles, "--out", str(tmp_path / "run")],
+                         capture_output=True, text=True, env={**os.environ, "GRANFLOW_CACHE_DIR": str(tmp_path / "cache")})
+    assert out.returncode == 0 and "computing" not in out.stderr, out.stderr

@@ -16,6 +16,9 @@ from pathlib import Path
 from .._files import atomic_file
 from .._version import __version__
 
+#: The notice of a shooting whose root (and samples) this cache keeps (:mod:`granflow.progress`).
+_SHOOTING = "computing {what} for these angles (once: the next runs with them read it from the cache)"
+
 
 def _source_digest():
     """A digest of the sources of :mod:`granflow.exact` (every module, in name order)."""

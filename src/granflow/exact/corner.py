@@ -14,10 +14,11 @@ import math
 
 import numpy as np
 
+from .. import progress
 from ..errors import CharacteristicCurveError, ConvergenceError
 from ..physics import PASSIVE, normalise_state
 from ._common import brentq, solve_ivp
-from .cache import _corner_cache, _corner_cache_key, _field_cache
+from .cache import _SHOOTING, _corner_cache, _corner_cache_key, _field_cache
 from .corner_field import CornerField, _corner_fold, _corner_jumps, _corner_line, _corner_rhs
 from .ode import _ATOL, _FOLD_TOL, _RTOL, _Fold
 from .rough_corner import _rough_wall_envelope_corner
@@ -345,8 +346,11 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
         # singular on it and the shooting cannot start (every integration would stop at once).
         if passive:  # the envelope field, its root stored as the others' (checked before use)
             key = _corner_cache_key(theta_w, phi, psi_wall, state, line_angle_guess)
+            stored = _corner_cache.get(key)
+            if stored is None:
+                progress.say(_SHOOTING.format(what="the corner field of the fully rough wall"))
             field = _rough_wall_envelope_corner(theta_w, phi, psi_wall, shooting.theta_line0, shooting.top_factor,
-                                                shooting.psi_top, stored=_corner_cache.get(key))
+                                                shooting.psi_top, stored=stored)
             _corner_cache.put(key, field.s_wall, field.theta_line)
             return field
         raise CharacteristicCurveError("the free-surface corner field cannot start from the wall: the wall is a "
@@ -359,6 +363,7 @@ def free_surface_corner(theta_w, phi, psi_wall, state, line_angle_guess):
         return stored
     root = shooting.stored_root(_corner_cache.get(key))
     if root is None:
+        progress.say(_SHOOTING.format(what="the free-surface corner field"))
         root, by_line = shooting.shoot()
         _corner_cache.put(key, *(root if by_line else root[:1]))
     s_wall, theta_line = root

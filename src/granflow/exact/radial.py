@@ -12,10 +12,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import progress
 from ..errors import CharacteristicCurveError, ParameterError
 from ..physics import PASSIVE, wall_psi
 from ._common import _HALF_PI, _as_output, _check_phi, _check_unit_weight, _deg_text
-from .cache import _corner_cache_key, _field_cache
+from .cache import _SHOOTING, _corner_cache_key, _field_cache
 from .ode import _Fold, _integrate_tau_to_fold, _integrate_theta, _rhs_theta, _velocity_factor
 from .sampled import SampledSolution
 from .shooting import _shoot
@@ -308,6 +309,8 @@ def _radial_field(theta_w, phi, phi_w, geometry):
     key = _corner_cache_key("radial", theta_w, phi, phi_w, geometry)
     field = _stored_radial_field(theta_w, phi, phi_w, geometry, key)
     if field is None:
+        progress.say(_SHOOTING.format(what="Jenike's radial field") if phi_w < phi else
+                     "computing Jenike's radial field of the fully rough wall for these angles")
         field = _build(theta_w, phi, phi_w, geometry, _shoot(theta_w, phi, phi_w, geometry))
         if field._parameter == "theta":
             _field_cache.put(key, (field._t, field.psi_wall), field._solution.t, field._solution.y)
