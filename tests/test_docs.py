@@ -167,7 +167,7 @@ def test_the_architecture_diagram_draws_the_imports():
     imports ``B``."""
     page = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
     diagram = re.search(r"```mermaid\n(.*?)```", page, flags=re.S).group(1)
-    module = {"package": "__init__", "workers": "_workers", "first_run": "_first_run",
+    module = {"package": "__init__", "workers": "_workers", "first_run": "_first_run", "overlap": "_overlap",
               "files": "_files", "ranges": "_ranges", "buckets": "_buckets"}
     subpackages = [p.name for p in (ROOT / "src" / "granflow").iterdir() if (p / "__init__.py").is_file()]
 

@@ -217,24 +217,6 @@ def _say_if_compiling():
         print(MESSAGE, file=sys.stderr, flush=True)
 
 
-def _import_in_the_background(*modules):
-    """Import ``modules`` on a daemon thread: what the figures need (matplotlib, half a second)
-    is imported while the solve runs, whose kernels release the interpreter lock
-    (:mod:`granflow.net.aot`).  An import that fails here fails again, and is reported, where
-    the module is used."""
-    import importlib
-    import threading
-
-    def run():
-        for name in modules:
-            try:
-                importlib.import_module(name)
-            except Exception:  # noqa: BLE001 - reported by the import where it is used
-                return
-
-    threading.Thread(target=run, name="granflow-imports", daemon=True).start()
-
-
 def _cmd_hopper(args) -> int:
     from .config import PROBLEM_KEYS, resolve
     from .limits import check_memory
@@ -244,7 +226,9 @@ def _cmd_hopper(args) -> int:
 
     values = resolve(args, HOPPER_OPTIONS + HOPPER_RUN_OPTIONS)
     if not values["no_figures"]:
-        _import_in_the_background("matplotlib.figure", "matplotlib.backends.backend_agg")
+        from ._overlap import import_in_the_background
+
+        import_in_the_background("matplotlib.figure", "matplotlib.backends.backend_agg")
     problem = HopperProblem.from_inputs(**{k: values[k] for k in PROBLEM_KEYS})
     recover(check_results_out(values["out"], inputs=[args.config]))  # before solving
     check_memory(problem, write=True)

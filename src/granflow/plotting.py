@@ -501,8 +501,9 @@ def _margins(result, name, size):
     return {"left": 0.75 / width, "right": right, "bottom": 0.55 / height, "top": 1.0 - 0.55 / height}
 
 
-def save_figures(result, folder, dpi=DPI, mesh=None):
-    """Write the figures of :func:`figure_names` into ``folder``; returns their names.
+def save_figures(result, folder, dpi=DPI, mesh=None, names=None):
+    """Write the figures of :func:`figure_names` (or those of them in ``names``) into ``folder``;
+    returns their names.
 
     ``mesh``: the :func:`granflow.export.net_mesh` of ``result`` if already built.  Each figure
     is drawn once, on matplotlib's Agg canvas with fixed margins (:func:`_margins`; pyplot and
@@ -515,8 +516,9 @@ def save_figures(result, folder, dpi=DPI, mesh=None):
 
     from .export import CellInterpolator
 
-    names = figure_names(result)
-    cells = CellInterpolator(result, mesh=mesh)  # one for the stress and the velocity figures
+    names = [name for name in figure_names(result) if names is None or name in names]
+    # one for the stress and the velocity figures
+    cells = CellInterpolator(result, mesh=mesh) if {"stress.png", "velocity.png"} & set(names) else None
     for name in names:
         size = figure_size(result, name)
         figure = Figure(figsize=size)

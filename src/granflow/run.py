@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import export, plotting, report
+from . import _overlap, export, plotting, report
 from .errors import NumericalError
 from .outdir import staged
 from .results import WALL_COLUMNS, check_keep
@@ -66,6 +66,11 @@ def run_case(problem, out, figures=True, keep="all"):
     return result
 
 
+#: The figures a forked child draws while the parent draws the others and writes field.vtu
+#: (:func:`granflow._overlap.figures_in_a_child`): about half of the drawing each.
+CHILD_FIGURES = ("mesh.png", "wall_pressure.png")
+
+
 def _write_fields(result, staging, figures):
     """``field.npz``, the ParaView files, the figures (if ``figures``) and ``report.html``."""
     # uncompressed: float fields shrink by a third at most, and compression costs 30 times the write
@@ -76,15 +81,21 @@ def _write_fields(result, staging, figures):
     if not figures:
         export.write_vtu(result, staging, mesh=mesh)
         names = []
-    else:  # field.vtu on a thread while the figures are drawn (its zlib runs without the interpreter lock)
+    else:  # the figures, half in a child process, beside field.vtu on a thread (granflow._overlap)
         from concurrent.futures import ThreadPoolExecutor
 
-        with ThreadPoolExecutor(1) as pool:
-            written = pool.submit(export.write_vtu, result, staging, mesh=mesh)
-            try:
-                names = plotting.save_figures(result, staging, mesh=mesh)
-            finally:
-                written.result()  # (its error, if any, raised here: the folder is then not committed)
+        names = plotting.figure_names(result)
+
+        def draw(which):
+            plotting.save_figures(result, staging, mesh=mesh, names=which)
+
+        with _overlap.figures_in_a_child(draw, [n for n in names if n in CHILD_FIGURES]) as theirs:
+            with ThreadPoolExecutor(1) as pool:
+                written = pool.submit(export.write_vtu, result, staging, mesh=mesh)
+                try:
+                    plotting.save_figures(result, staging, mesh=mesh, names=[n for n in names if n not in theirs])
+                finally:
+                    written.result()  # (its error, if any, raised here: the folder is then not committed)
     report.write_report(result.summary, staging, names)
 
 
