@@ -59,31 +59,30 @@ def test_ahead_of_time_and_just_in_time_kernels_give_the_same_hopper(built, monk
 
 def test_the_ahead_of_time_kernels_release_the_interpreter_lock(built):
     """While a kernel runs on one thread, another runs Python: the command line overlaps the
-    solve with matplotlib's import, and field.vtu with the figures.  The main thread's longest
-    pause stays well below one kernel call (it would last the whole call with the lock held)."""
+    solve with matplotlib's import, and field.vtu with the figures.  One long kernel call (half a
+    million points located and interpolated in a net): the main thread's longest pause stays a
+    small part of it (with the lock held it lasts the whole call: 0.195 s of 0.197 s measured
+    with the jit kernels, 0.005 s with these)."""
     import threading
     import time
 
     module = _load(built[0])
-    regions = granflow.solve_hopper(resolution=96, state="filling").solution.regions
+    regions = granflow.solve_hopper(resolution=48, state="filling").solution.regions
     net = max((region.net for region in regions), key=lambda net: net.node_count)
-    tri = module.net_triangles(net.x, net.y, net.row_start, net.row_n0)
+    tri, nbr = net.triangles()
+    inside = [np.ascontiguousarray(np.tile(0.999 * v + 0.001 * v.mean(), 16)) for v in (net.x, net.y)]
+    arguments = (net.x, net.y, net.p, net.psi, tri, nbr, *inside)
     start = time.perf_counter()
-    module.triangle_neighbours(tri, net.node_count)
+    module.interpolate_many(*arguments)
     call = time.perf_counter() - start
-
-    def work():
-        for _ in range(10):
-            module.triangle_neighbours(tri, net.node_count)
-
-    worker = threading.Thread(target=work)
+    worker = threading.Thread(target=module.interpolate_many, args=arguments)
     last = time.perf_counter()
     worker.start()
     pause = 0.0
     while worker.is_alive():
         now = time.perf_counter()
         pause, last = max(pause, now - last), now
-    assert call > 0.01 and pause < 0.5 * call, (call, pause)
+    assert call > 0.1 and pause < 0.25 * call, (call, pause)
 
 
 def test_a_record_that_does_not_fit_leaves_the_kernels_to_numba(tmp_path, monkeypatch):
