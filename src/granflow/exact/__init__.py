@@ -28,6 +28,9 @@ The layer's modules, by concept:
 - :mod:`.corner`: :func:`free_surface_corner`, the shooting of that field;
 - :mod:`.rough_corner`: the corner fields of a fully rough wall (:class:`RoughCornerFamily`,
   :func:`rough_wall_corner_family`, :func:`rough_wall_corner_lines`, the envelope corner field);
+- :mod:`.simple_wave`: :class:`SimpleWave`, the weightless simple wave next to a wall bending
+  smoothly into the material, the cusp of its characteristics' envelope (where a discontinuity
+  starts) and the jump of a sharp corner of the same turn;
 - :mod:`.cache`: the free-surface corner roots kept on disk between processes, the only module
   here that reads or writes files;
 - :mod:`._common`: scipy imported on first use, the argument checks.
@@ -55,6 +58,7 @@ from .rough_corner import (
     rough_wall_corner_family,
     rough_wall_corner_lines,
 )
+from .simple_wave import SimpleWave
 from .uniform import (
     lancellotta_jumps_kp,
     lancellotta_ka,
@@ -77,4 +81,5 @@ __all__ = [
     "DeepBinField",
     "deep_bin_field",
     "deep_bin_wall_friction_limit",
+    "SimpleWave",
 ]
