@@ -13,6 +13,9 @@ it generation by generation into a :class:`Net`.  Its modules:
   for the kernels' status codes;
 * :mod:`granflow.net.interpolate` -- :class:`~granflow.net.interpolate.TriangulatedField`, a
   net read between its nodes on its own triangles;
+* :mod:`granflow.net.cusp` -- :func:`~granflow.net.cusp.fold_cusp`, where the characteristics
+  of one family of a net marched to its fold (``march(..., stop_at_fold=True)``) first cross:
+  the cusp of their envelope, where a discontinuity must start;
 * :mod:`granflow.net.corner` -- the free-surface corner region of a (nearly) fully rough wall,
   traced in its exact corner field instead of marched;
 * the compiled kernels, grouped by technology: ``_nodes`` (unit processes), ``_line`` (the

@@ -223,7 +223,8 @@ _STOP_REASONS = {_codes.STOP_MAX_GENERATIONS: "max_generations",
 
 
 def march(law, orientation, first_row, left=None, right=None, stop_below=None, max_generations=100000,
-          name="region", tol=unitprocess.DEFAULT_TOL, max_iter=unitprocess.DEFAULT_MAX_ITER, keep_before_fold=False):
+          name="region", tol=unitprocess.DEFAULT_TOL, max_iter=unitprocess.DEFAULT_MAX_ITER, keep_before_fold=False,
+          stop_at_fold=False):
     """March a region generation by generation from ``first_row`` (compiled: :func:`granflow.net._march.march_region`).
 
     Parameters
@@ -291,16 +292,17 @@ def march(law, orientation, first_row, left=None, right=None, stop_below=None, m
     (status, err_m, err_side, err_x, err_y, stopped, x, y, p, psi, kind, row_start, row_n0, row_lon, row_ron,
      line_nodes, line_end, line_alpha) = result
     if status != _codes.OK:
-        return _failed(result, code, line, orientation, name, keep_before_fold)
+        return _failed(result, code, line, orientation, name, keep_before_fold, stop_at_fold)
     if line is not None:
         line._record(line_nodes, line_end, line_alpha)
     return Net(x, y, p, psi, kind, row_start, row_n0, row_lon, row_ron, orientation=tuple(orientation), name=name,
                stopped_by=_STOP_REASONS[stopped])
 
 
-def _failed(result, code, line, orientation, name, keep_before_fold):
+def _failed(result, code, line, orientation, name, keep_before_fold, stop_at_fold=False):
     """The error of a failed march, raised; or, at a fold that :func:`march` keeps
-    (``keep_before_fold``), the net of the generations completed before it."""
+    (``keep_before_fold`` after the line's end, ``stop_at_fold`` anywhere), the net of the
+    generations completed before it."""
     status, err_m, err_side, err_x, err_y = result[:5]
     line_nodes, line_end, line_alpha = result[15:]
     if line is not None:  # keep the nodes computed before the failure (for the caller's diagnosis)
@@ -309,8 +311,8 @@ def _failed(result, code, line, orientation, name, keep_before_fold):
     if err_side in (0, 1):
         where += f", {_segment_name(code, err_side, err_m)}"
     error = unitprocess.error_for(status, where, (err_x, err_y))
-    if not (keep_before_fold and isinstance(error, CrossingCharacteristicsError) and line is not None
-            and line.end_on in ("axis", "wall")):
+    fold = isinstance(error, CrossingCharacteristicsError)
+    if not (fold and (stop_at_fold or (keep_before_fold and line is not None and line.end_on in ("axis", "wall")))):
         raise error
     x, y, p, psi, kind, row_start, row_n0, row_lon, row_ron = result[6:15]
     keep = slice(0, int(row_start[-1]))  # the generations before the failing one (row_n0.size of them)
