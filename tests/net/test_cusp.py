@@ -14,7 +14,7 @@ import pytest
 from granflow.errors import CrossingCharacteristicsError, NumericalError
 from granflow.exact import SimpleWave
 from granflow.net import CauchyData, march
-from granflow.net.cusp import fold_cusp
+from granflow.net.cusp import fold_cusp, node_jacobian
 from granflow.physics import CoulombLaw
 
 PHI = math.radians(30.0)
@@ -45,22 +45,7 @@ def test_the_march_stops_at_the_fold_or_names_it():
     # the march meets the fold within a few node spacings of the cusp
     assert math.hypot(net.folded_at[1][0] - xc, net.folded_at[1][1] - yc) < 0.1
     # the generations kept lie before the fold: the net's Jacobian keeps its sign at every node
-    assert np.all(_jacobian(net) > 0.0) or np.all(_jacobian(net) < 0.0)
-
-
-def _jacobian(net):
-    """``(C - A) x (C - B)`` at every node C with its alpha neighbour A and beta neighbour B."""
-    f = net.flat()
-    where = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(f["a"], f["b"]))}
-    out = []
-    for (a, b), c in where.items():
-        ia, ib = where.get((a, b - 1)), where.get((a + 1, b))
-        if ia is None or ib is None:
-            continue
-        ax, ay = net.x[c] - net.x[ia], net.y[c] - net.y[ia]
-        bx, by = net.x[c] - net.x[ib], net.y[c] - net.y[ib]
-        out.append(ax * by - ay * bx)
-    return np.array(out)
+    assert np.all(node_jacobian(net) > 0.0) or np.all(node_jacobian(net) < 0.0)
 
 
 @pytest.mark.parametrize("offset, family", [(15.0, "beta"), (0.0, "beta"), (90.0, "alpha"), (165.0, "beta")])

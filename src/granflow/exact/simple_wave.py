@@ -51,7 +51,7 @@ import math
 import numpy as np
 
 from ..errors import ParameterError
-from ..physics import vertex_jump
+from ..physics import nearest_uniform_jump, vertex_jump
 from ._common import _as_output, _check_phi, brentq
 
 _GAUSS = np.polynomial.legendre.leggauss(48)
@@ -266,3 +266,36 @@ class SimpleWave:
         ratio, eta, d = vertex_jump(self.psi0, psi_m, self.phi, inside, self.orientation(), name="sharp corner",
                                     vertex=self.w0)
         return ratio, eta, d, psi_m
+
+    def far_jump(self):
+        """The straight discontinuity far from the cusp when the field beyond the bend is the
+        leaving family's (no wall closes it): the uniform state ``(p0, psi0)`` on the plus side,
+        and on the minus side the state reached along the leaving lines from the uniform state
+        beyond the bend, ``(p1, psi1) = state(s > L)``, whose Riemann invariant of the leaving
+        family they carry to the line:
+
+            ln p- -+ 2 tan(phi) psi- = ln p1 -+ 2 tan(phi) psi1    (leaving beta: -, alpha: +)
+
+        with the jump conditions (15)-(16) between ``(p0, psi0)`` and ``(p-, psi-)`` (the root
+        nearest :meth:`sharp_corner_jump`'s).  It differs from the sharp corner's, which has
+        ``psi- = psi0 + Delta`` exactly, by the third power of the turn.
+
+        Returns ``(ratio, eta, psi_minus)``.
+        """
+        _, eta_corner, _, psi_corner = self.sharp_corner_jump()
+        p1, psi1 = self.state(2.0 * self.length)
+        sign = -1.0 if self.family == "beta" else 1.0
+        t2 = 2.0 * math.tan(self.phi)
+        target = math.log(p1 / self.p0) + sign * t2 * psi1
+
+        def root(psi_m):
+            eta, ratio, _ = nearest_uniform_jump(1.0, self.psi0, psi_m, self.phi, eta_corner)
+            return eta, ratio
+
+        def residual(psi_m):
+            return math.log(root(psi_m)[1]) + sign * t2 * psi_m - target
+
+        width = 0.25 * abs(self.turn)
+        psi_m = brentq(residual, psi_corner - width, psi_corner + width, xtol=1e-15, rtol=1e-15)
+        eta, ratio = root(psi_m)
+        return ratio, eta, psi_m

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from . import _cache  # noqa: F401  (first: the cache stamp of the kernels, before any is defined)
-from ._codes import (_BIG, _NLC, CROSSING_BETA, LINE_TYPE, OK, OUTSIDE_NET, SEG_CHARACTERISTIC, SEG_DISCONTINUITY,
+from ._codes import (_BIG, _NLC, CROSSING_ALPHA, CROSSING_BETA, LINE_TYPE, OK, OUTSIDE_NET, SEG_CHARACTERISTIC, SEG_DISCONTINUITY,
                      SEG_LINE, SEG_NONE, SEG_PRESCRIBED, STOP_EXHAUSTED, STOP_MAX_GENERATIONS, STOP_OUTLET)
 from ._line import line_node, type_margin
 from ._mesh import locate
@@ -86,7 +86,7 @@ def _buffers(fx, fy, fp, fpsi, first_left_on, first_right_on):
 
 
 @njit(cache=True)
-def _interior_row(prm, sig_a, sig_b, X, Y, P, S, K, p0, plen, total, char_r, seg_par, seg_r, tol, max_iter):
+def _interior_row(prm, sig_a, sig_b, X, Y, P, S, K, p0, plen, total, char_r, seg_par, seg_r, trim, tol, max_iter):
     """The interior nodes of a generation from consecutive pairs of the previous row (nodes
     ``p0 .. p0 + plen - 1``), written from ``total`` on.
 
@@ -94,10 +94,15 @@ def _interior_row(prm, sig_a, sig_b, X, Y, P, S, K, p0, plen, total, char_r, seg
     alpha line from the last pair's first node reaches the boundary before the beta line from
     the boundary node meets it, the alpha lines arrive at the boundary here (it is their
     envelope), and the node is the ordinary boundary node of the arriving alpha line, in place
-    of the Goursat one.  Returns ``(status, total, arrived, x, y)``.
+    of the Goursat one.  With ``trim`` 1 (right), a node whose characteristics cross (the net
+    folds) ends the row there: it and the nodes to its right are left out (``cut`` 1), and so is
+    the row's right end; with ``trim`` 2 (left) the row starts after the last such node: it and
+    the nodes to its left are left out (``cut`` their number).  Returns ``(status, total,
+    arrived, cut, x, y)``.
     """
     eps = prm[0]
     arrived = False
+    first, cut = total, 0
     for j in range(plen - 1):
         i, k = p0 + j, p0 + j + 1
         xc, yc, pc, sc, la, lb, st = interior_node(prm, sig_a, sig_b, X[i], Y[i], P[i], S[i],
@@ -109,11 +114,16 @@ def _interior_row(prm, sig_a, sig_b, X, Y, P, S, K, p0, plen, total, char_r, seg
             xc, yc, pc, sc, st = boundary_node(prm, sig_a, True, X[i], Y[i], P[i], S[i], par[0], par[1],
                                                wx, wy, par[2], tol, max_iter)
             kind_c, arrived = 2, True
+        if trim != 0 and (st == CROSSING_ALPHA or st == CROSSING_BETA):
+            if trim == 1:
+                return OK, total, arrived, 1, 0.0, 0.0
+            total, cut = first, j + 1  # the row restarts after the fold
+            continue
         if st != OK:
-            return st, total, arrived, xc, yc
+            return st, total, arrived, 0, xc, yc
         X[total], Y[total], P[total], S[total], K[total] = xc, yc, pc, sc, kind_c
         total += 1
-    return OK, total, arrived, 0.0, 0.0
+    return OK, total, arrived, cut, 0.0, 0.0
 
 
 @njit(cache=True)
@@ -253,7 +263,7 @@ def _failed(st, m, side, x, y, stopped, X, Y, P, S, K, total, row_start, row_n0,
 @njit(cache=True)
 def _generation(prm, sig_a, sig_b, m, p0, p1, prev_n0, prev_lon, prev_ron, X, Y, P, S, K, total, seg_side, seg_kind,
                 seg_mlast, seg_par, prescribed, lines, nlines, ends, plus_x, plus_y, plus_p, plus_psi, plus_tri,
-                plus_nbr, plus_same_signs, line, node, prev, end, out, tol, max_iter):
+                plus_nbr, plus_same_signs, line, node, prev, end, out, trim, tol, max_iter):
     """Generation ``m`` from the previous row (nodes ``p0 .. p1 - 1``), written from ``total`` on:
     the left end node, the interior nodes, the right end node.
 
@@ -269,10 +279,20 @@ def _generation(prm, sig_a, sig_b, m, p0, p1, prev_n0, prev_lon, prev_ron, X, Y,
             # on the right that the previous row ends on may receive the alpha lines)
             seg_r = _segment(seg_side, seg_mlast, 1, m)
             char_r = seg_r >= 0 and seg_kind[seg_r] == SEG_CHARACTERISTIC and prev_ron
-            st, total, arrived, ex, ey = _interior_row(prm, sig_a, sig_b, X, Y, P, S, K, p0, plen, total, char_r,
-                                                       seg_par, seg_r, tol, max_iter)
+            start = total
+            st, total, arrived, cut, ex, ey = _interior_row(prm, sig_a, sig_b, X, Y, P, S, K, p0, plen, total,
+                                                            char_r, seg_par, seg_r, trim, tol, max_iter)
             if st != OK:
                 return st, 2, ex, ey, total, n0, left_on, right_on, lines, nlines
+            if cut > 0 and trim == 2:
+                # the row starts after the fold: without its left end node, if it had one
+                if n0 < prev_n0 + 1:
+                    for i in range(start, total):
+                        X[i - 1], Y[i - 1], P[i - 1], S[i - 1], K[i - 1] = X[i], Y[i], P[i], S[i], K[i]
+                    total -= 1
+                n0, left_on = prev_n0 + 1 + 2 * cut, False
+            if cut > 0 and trim == 1:
+                continue
             if arrived:
                 right_on = True
                 continue
@@ -307,7 +327,7 @@ def _generation(prm, sig_a, sig_b, m, p0, p1, prev_n0, prev_lon, prev_ron, X, Y,
 def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right_on,
                  seg_side, seg_kind, seg_mlast, seg_par, prescribed,
                  line_first, ends, plus_x, plus_y, plus_p, plus_psi, plus_tri, plus_nbr, plus_same_signs,
-                 stop_below, max_generations, tol, max_iter):
+                 stop_below, max_generations, trim, tol, max_iter):
     """March a region generation by generation (see :func:`granflow.net.march`).
 
     Boundaries are segments: ``seg_side`` (0 left, 1 right), ``seg_kind`` (:data:`SEG_NONE`,
@@ -320,7 +340,8 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
     end on the lines ``ends`` (point, direction, and 1 for a level it passes through: a node is
     solved on it and the line goes on; the first end it meets after that, or a node it cannot
     compute, ends it at that level: ``line_end``), with its plus side read from the net
-    ``plus_*``.  The march stops after the second consecutive row entirely below ``x = stop_below``
+    ``plus_*``.  With ``trim`` 1 (2) a fold ends (starts) each row where it occurs: the net's right
+    (left) edge then follows the fold (see :func:`_interior_row`).  The march stops after the second consecutive row entirely below ``x = stop_below``
     (and, with a discontinuity, once the line has ended or passed below it).
 
     Returns ``(status, err_m, err_side, err_x, err_y, stopped, x, y, p, psi, kind, row_start,
@@ -349,7 +370,7 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
         st, side, ex, ey, total, n0, left_on, right_on, lines, nlines = _generation(
             prm, sig_a, sig_b, m, p0, p1, row_n0[rows - 1], row_lon[rows - 1], row_ron[rows - 1], X, Y, P, S, K,
             total, seg_side, seg_kind, seg_mlast, seg_par, prescribed, lines, nlines, ends, plus_x, plus_y, plus_p,
-            plus_psi, plus_tri, plus_nbr, plus_same_signs, line, node, prev, end, out, tol, max_iter)
+            plus_psi, plus_tri, plus_nbr, plus_same_signs, line, node, prev, end, out, trim, tol, max_iter)
         if st != OK:
             return _failed(st, m, side, ex, ey, stopped, X, Y, P, S, K, total, row_start, row_n0, row_lon, row_ron,
                            rows, lines, nlines, line)

@@ -45,7 +45,7 @@ _A, _A2, _I, _T2 = "float64[::1]", "float64[:, ::1]", "int64[::1]", "int32[:, ::
 ENTRY_POINTS = {
     "march_region": ("_march", f"{_A}, float64, float64, {_A}, {_A}, {_A}, {_A}, boolean, boolean, {_I}, {_I}, "
                                f"{_I}, {_A2}, {_A2}, {_A}, {_A2}, {_A}, {_A}, {_A}, {_A}, {_T2}, {_T2}, boolean, "
-                               "float64, int64, float64, int64"),
+                               "float64, int64, int64, float64, int64"),
     "interior_many": ("_nodes", f"{_A}, float64, float64, {_A}, {_A}, {_A}, {_A}, {_A}, {_A}, {_A}, {_A}, float64, "
                                 "int64"),
     "net_triangles": ("_mesh", f"{_A}, {_A}, {_I}, {_I}"),

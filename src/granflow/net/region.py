@@ -222,9 +222,12 @@ _STOP_REASONS = {_codes.STOP_MAX_GENERATIONS: "max_generations",
                  _codes.STOP_OUTLET: "outlet"}
 
 
+_TRIM = {None: 0, "right": 1, "left": 2}
+
+
 def march(law, orientation, first_row, left=None, right=None, stop_below=None, max_generations=100000,
           name="region", tol=unitprocess.DEFAULT_TOL, max_iter=unitprocess.DEFAULT_MAX_ITER, keep_before_fold=False,
-          stop_at_fold=False):
+          stop_at_fold=False, trim_fold=None):
     """March a region generation by generation from ``first_row`` (compiled: :func:`granflow.net._march.march_region`).
 
     Parameters
@@ -249,6 +252,17 @@ def march(law, orientation, first_row, left=None, right=None, stop_below=None, m
         raising (``stopped_by = "fold"``, ``folded_at = (where, point)``).  The net beyond its
         line's end lies below the next vertex, where the next line bounds it: what the next
         region reads of it is checked there (a point outside the net is an error naming the fold).
+    stop_at_fold : bool
+        At any crossing of the characteristics of one family, return the complete generations
+        before it (``stopped_by = "fold"``, ``folded_at = (where, point)``) instead of raising:
+        for locating where a discontinuity must start (:func:`granflow.net.cusp.fold_cusp`).
+    trim_fold : {None, "right", "left"}
+        Where the characteristics cross, end (``"right"``) or start (``"left"``) that generation
+        there: the node and those to its right (left) are left out, with that end's boundary
+        node, so that the net's right (left) edge follows the fold.  Marched from data across a
+        cusp, the net is then one sheet of the folded field, up to its own fold: the plus side
+        of the discontinuity born at the cusp (which lies before that fold), or the minus side's
+        undisturbed field (:mod:`granflow.net.cusp`).
 
     Returns
     -------
@@ -259,28 +273,15 @@ def march(law, orientation, first_row, left=None, right=None, stop_below=None, m
     CrossingCharacteristicsError, ConvergenceError, CharacteristicCurveError
         With the region, generation, boundary and point where the march failed.
     """
+    if trim_fold not in _TRIM:
+        raise ValueError(f"trim_fold must be None, 'right' or 'left', got {trim_fold!r}")
     code = _Encoding()
     for side, boundary in ((0, left), (1, right)):
         if boundary is not None:
             code.add(side, boundary)
     seg_side, seg_kind, seg_mlast, seg_par, prescribed = code.arrays()
     line = code.line
-    if line is not None:
-        plus = line.plus
-        tri, nbr = plus.triangles
-        first = dict(line.nodes[0])
-        first["chord_x"], first["chord_y"] = first["chord"]
-        first["type_margin"] = math.nan
-        line_first = np.array([first.get(c, 0.0) for c in _codes.LINE_COLUMNS], dtype=float)
-        ends = np.array([[*point, *direction, float(end in line.through)] for end, point, direction in line.ends],
-                        dtype=float).reshape(-1, 5)
-        plus_arrays = (plus._px, plus._py, plus._v1, plus._v2, tri, nbr)
-        plus_same = bool(line.plus_orientation[0] == line.plus_orientation[1])
-    else:
-        line_first, ends = np.empty(0), np.empty((0, 5))
-        plus_arrays = (np.empty(0), np.empty(0), np.empty(0), np.empty(0), np.empty((0, 3), dtype=np.int32),
-                       np.empty((0, 3), dtype=np.int32))
-        plus_same = True
+    line_first, ends, plus_arrays, plus_same = _line_arrays(line)
     row = first_row
     result = kernels.march_region(
         law.kernel_parameters(), float(orientation[0]), float(orientation[1]),
@@ -288,7 +289,8 @@ def march(law, orientation, first_row, left=None, right=None, stop_below=None, m
         np.ascontiguousarray(row.p, dtype=float), np.ascontiguousarray(row.psi, dtype=float),
         bool(row.left_on_boundary), bool(row.right_on_boundary),
         seg_side, seg_kind, seg_mlast, seg_par, prescribed, line_first, ends, *plus_arrays, plus_same,
-        math.nan if stop_below is None else float(stop_below), int(max_generations), float(tol), int(max_iter))
+        math.nan if stop_below is None else float(stop_below), int(max_generations), _TRIM[trim_fold], float(tol),
+        int(max_iter))
     (status, err_m, err_side, err_x, err_y, stopped, x, y, p, psi, kind, row_start, row_n0, row_lon, row_ron,
      line_nodes, line_end, line_alpha) = result
     if status != _codes.OK:
@@ -297,6 +299,25 @@ def march(law, orientation, first_row, left=None, right=None, stop_below=None, m
         line._record(line_nodes, line_end, line_alpha)
     return Net(x, y, p, psi, kind, row_start, row_n0, row_lon, row_ron, orientation=tuple(orientation), name=name,
                stopped_by=_STOP_REASONS[stopped])
+
+
+def _line_arrays(line):
+    """What the compiled march reads of a discontinuity boundary (or of none): its first node
+    (columns :data:`granflow.net._codes.LINE_COLUMNS`), its ends, its plus side's net and whether
+    that net's families march with the same sign."""
+    if line is None:
+        empty = np.empty((0, 3), dtype=np.int32)
+        return np.empty(0), np.empty((0, 5)), (np.empty(0), np.empty(0), np.empty(0), np.empty(0), empty, empty), True
+    plus = line.plus
+    tri, nbr = plus.triangles
+    first = dict(line.nodes[0])
+    first["chord_x"], first["chord_y"] = first["chord"]
+    first["type_margin"] = math.nan
+    line_first = np.array([first.get(c, 0.0) for c in _codes.LINE_COLUMNS], dtype=float)
+    ends = np.array([[*point, *direction, float(end in line.through)] for end, point, direction in line.ends],
+                    dtype=float).reshape(-1, 5)
+    plus_arrays = (plus._px, plus._py, plus._v1, plus._v2, tri, nbr)
+    return line_first, ends, plus_arrays, bool(line.plus_orientation[0] == line.plus_orientation[1])
 
 
 def _failed(result, code, line, orientation, name, keep_before_fold, stop_at_fold=False):
