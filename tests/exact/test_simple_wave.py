@@ -151,3 +151,23 @@ def test_a_bend_seen_as_convex_is_refused():
         _wave(15.0, family="alpha")
     with pytest.raises(ParameterError, match="turn"):
         _wave(15.0, turn_deg=0.0)
+
+
+@pytest.mark.parametrize("offset, family", [(15.0, "beta"), (120.0, "alpha")])
+def test_the_far_jump_joins_the_uniform_states_through_the_leaving_invariant(offset, family):
+    """The far jump satisfies the jump conditions, carries the leaving family's invariant of the
+    state beyond the bend, and is the sharp corner's but for the third power of the turn."""
+    diffs = []
+    for turn in (8.0, 4.0):
+        wave = _wave(offset, turn, family)
+        ratio, eta, psi_m = wave.far_jump()
+        r_n, r_s = physics.jump_residuals(1.0, wave.psi0, ratio, psi_m, eta, PHI)
+        assert abs(r_n) < 1e-13 and abs(r_s) < 1e-13
+        p1, psi1 = wave.state(2.0)
+        sign = -1.0 if family == "beta" else 1.0
+        assert math.log(ratio) + sign * 2 * math.tan(PHI) * psi_m == pytest.approx(
+            math.log(p1) + sign * 2 * math.tan(PHI) * psi1, abs=1e-13)
+        _, eta_c, _, psi_c = wave.sharp_corner_jump()
+        assert abs(eta - eta_c) < 1e-2
+        diffs.append(abs(psi_m - psi_c))
+    assert diffs[1] > 0.0 and 6.0 < diffs[0] / diffs[1] < 10.0

@@ -38,7 +38,12 @@ forward along the wall, ``cos(beta) > 0``, on the falling half otherwise).
 
 **Far away.**  A sharp corner of the same total turn joins the uniform state to the wall's state
 beyond the bend, ``psi0 + Delta``, by one straight discontinuity (:meth:`SimpleWave.sharp_corner_jump`);
-the line that starts at the cusp tends to it far from the cusp.
+with the wall beyond the bend, the line that starts at the cusp tends to it far from the cusp.
+Without it (the field beyond the bend carried by the leaving lines alone, as from Cauchy data
+across the whole wave), once the line has absorbed every line of the wave it is the straight
+jump from the uniform state to the state that carries the leaving family's invariant of the
+state beyond the bend (:meth:`SimpleWave.far_jump`), the sharp corner's but for a term of the
+third power of the turn.
 
 Everything here is a closed form except the wall's position (Gauss-Legendre quadrature of the
 smooth tangent, exact to round-off) and the root ``u*`` (bracketed, to round-off).
