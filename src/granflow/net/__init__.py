@@ -7,7 +7,7 @@ it generation by generation into a :class:`Net`.  Its modules:
 * :mod:`granflow.net.region` -- :class:`Row`, :class:`Net`, :class:`CauchyData` and
   :func:`march`, the Python interface of the compiled march;
 * :mod:`granflow.net.boundaries` -- what the march does at each end of a row
-  (:class:`LineBoundary`, :class:`CharacteristicBoundary`, :class:`PrescribedBoundary`,
+  (:class:`LineBoundary`, :class:`PolylineBoundary`, :class:`CharacteristicBoundary`, :class:`PrescribedBoundary`,
   :class:`ChainBoundary`, :class:`DiscontinuityBoundary`);
 * :mod:`granflow.net.unitprocess` -- the interior node and the centred fan, and the exceptions
   for the kernels' status codes;
@@ -34,8 +34,9 @@ orchestration (:mod:`granflow.silo`), the exact fields, the results, the command
 presentation modules, which import it.
 """
 
-from .boundaries import CharacteristicBoundary, ChainBoundary, DiscontinuityBoundary, LineBoundary, PrescribedBoundary
+from .boundaries import (CharacteristicBoundary, ChainBoundary, DiscontinuityBoundary, LineBoundary, PolylineBoundary,
+                         PrescribedBoundary)
 from .region import CauchyData, Net, Row, march
 
 __all__ = ["CauchyData", "ChainBoundary", "CharacteristicBoundary", "DiscontinuityBoundary", "LineBoundary", "Net",
-           "PrescribedBoundary", "Row", "march"]
+           "PolylineBoundary", "PrescribedBoundary", "Row", "march"]

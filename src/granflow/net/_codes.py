@@ -41,6 +41,7 @@ SEG_LINE = 1
 SEG_PRESCRIBED = 2
 SEG_DISCONTINUITY = 3
 SEG_CHARACTERISTIC = 4
+SEG_POLYLINE = 5
 
 #: Columns of the line-node table written by the march.
 LINE_COLUMNS = ("x", "y", "p_minus", "psi_minus", "eta", "p_plus", "psi_plus", "chord_x", "chord_y",

@@ -16,11 +16,12 @@ import numpy as np
 from numba import njit
 
 from . import _cache  # noqa: F401  (first: the cache stamp of the kernels, before any is defined)
-from ._codes import (_BIG, _NLC, CROSSING_ALPHA, CROSSING_BETA, LINE_TYPE, OK, OUTSIDE_NET, SEG_CHARACTERISTIC, SEG_DISCONTINUITY,
-                     SEG_LINE, SEG_NONE, SEG_PRESCRIBED, STOP_EXHAUSTED, STOP_MAX_GENERATIONS, STOP_OUTLET)
+from ._codes import (_BIG, _NLC, CROSSING_ALPHA, CROSSING_BETA, LINE_TYPE, OK, OUTSIDE_NET, SEG_CHARACTERISTIC,
+                     SEG_DISCONTINUITY, SEG_LINE, SEG_NONE, SEG_POLYLINE, SEG_PRESCRIBED, STOP_EXHAUSTED,
+                     STOP_MAX_GENERATIONS, STOP_OUTLET)
 from ._line import line_node, type_margin
 from ._mesh import locate
-from ._nodes import boundary_node, characteristic_node, interior_node
+from ._nodes import boundary_node, characteristic_node, interior_node, polyline_node
 
 
 @njit(cache=True)
@@ -222,6 +223,16 @@ def _end_node(prm, sig_a, sig_b, side, m, seg, seg_kind, seg_par, prescribed, X,
         st, got = _wall_node(prm, sig_a, sig_b, kind, seg_par[seg], side, nbr_on, X, Y, P, S, nb, node, tol,
                              max_iter)
         return st, got, got, X[nb], Y[nb]
+    if kind == SEG_POLYLINE:
+        # a polyline wall keeps its n fixed like a straight one: a node every other generation
+        if nbr_on:
+            return OK, False, False, 0.0, 0.0
+        par = seg_par[seg]
+        alpha = side == 1
+        xc, yc, pc, sc, st = polyline_node(prm, sig_a if alpha else sig_b, alpha, X[nb], Y[nb], P[nb], S[nb],
+                                           prescribed, int(par[0]), int(par[1]), tol, max_iter)
+        node[0], node[1], node[2], node[3] = xc, yc, pc, sc
+        return st, st == OK, st == OK, X[nb], Y[nb]
     if kind == SEG_PRESCRIBED:
         par = seg_par[seg]
         first, count, m_start = int(par[0]), int(par[1]), int(par[2])
@@ -263,9 +274,10 @@ def _failed(st, m, side, x, y, stopped, X, Y, P, S, K, total, row_start, row_n0,
 @njit(cache=True)
 def _generation(prm, sig_a, sig_b, m, p0, p1, prev_n0, prev_lon, prev_ron, X, Y, P, S, K, total, seg_side, seg_kind,
                 seg_mlast, seg_par, prescribed, lines, nlines, ends, plus_x, plus_y, plus_p, plus_psi, plus_tri,
-                plus_nbr, plus_same_signs, line, node, prev, end, out, trim, tol, max_iter):
+                plus_nbr, plus_same_signs, line, node, prev, end, out, trim, trimmed, tol, max_iter):
     """Generation ``m`` from the previous row (nodes ``p0 .. p1 - 1``), written from ``total`` on:
-    the left end node, the interior nodes, the right end node.
+    the left end node, the interior nodes, the right end node.  An end trimmed at a fold
+    (``trimmed[side]``, set here) has no end node from then on: the net's edge there is the fold.
 
     Returns ``(status, err_side, err_x, err_y, total, n0, left_on, right_on, lines, nlines)``.
     """
@@ -284,6 +296,8 @@ def _generation(prm, sig_a, sig_b, m, p0, p1, prev_n0, prev_lon, prev_ron, X, Y,
                                                             char_r, seg_par, seg_r, trim, tol, max_iter)
             if st != OK:
                 return st, 2, ex, ey, total, n0, left_on, right_on, lines, nlines
+            if cut > 0:
+                trimmed[0 if trim == 2 else 1] = True
             if cut > 0 and trim == 2:
                 # the row starts after the fold: without its left end node, if it had one
                 if n0 < prev_n0 + 1:
@@ -297,7 +311,7 @@ def _generation(prm, sig_a, sig_b, m, p0, p1, prev_n0, prev_lon, prev_ron, X, Y,
                 right_on = True
                 continue
         seg = _segment(seg_side, seg_mlast, side, m)
-        if seg < 0:
+        if seg < 0 or trimmed[side]:
             continue
         nb = p0 if side == 0 else p1 - 1
         nbr_on = prev_lon if side == 0 else prev_ron
@@ -357,6 +371,7 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
     line = np.array([-1, -1, -1, 0])  # simplex, passed, line_end, alpha (see _line_step)
     rows, total, rows_below, stopped = 1, fx.size, 0, STOP_MAX_GENERATIONS
     node, prev, end, out = np.empty(4), np.empty(4), np.zeros(4), np.empty(_NLC)
+    trimmed = np.zeros(2, dtype=np.bool_)  # an end trimmed at a fold (see _generation)
     for m in range(1, max_generations + 1):
         p0, p1 = row_start[rows - 1], row_start[rows]
         if total + (p1 - p0) + 2 > cap:
@@ -370,7 +385,8 @@ def march_region(prm, sig_a, sig_b, fx, fy, fp, fpsi, first_left_on, first_right
         st, side, ex, ey, total, n0, left_on, right_on, lines, nlines = _generation(
             prm, sig_a, sig_b, m, p0, p1, row_n0[rows - 1], row_lon[rows - 1], row_ron[rows - 1], X, Y, P, S, K,
             total, seg_side, seg_kind, seg_mlast, seg_par, prescribed, lines, nlines, ends, plus_x, plus_y, plus_p,
-            plus_psi, plus_tri, plus_nbr, plus_same_signs, line, node, prev, end, out, trim, tol, max_iter)
+            plus_psi, plus_tri, plus_nbr, plus_same_signs, line, node, prev, end, out, trim, trimmed, tol,
+            max_iter)
         if st != OK:
             return _failed(st, m, side, ex, ey, stopped, X, Y, P, S, K, total, row_start, row_n0, row_lon, row_ron,
                            rows, lines, nlines, line)

@@ -202,3 +202,49 @@ def characteristic_node(prm, sigma, alpha, x0, y0, p0, psi0, vx, vy, psi_c, step
     xc, yc = vx + (along + step) * dx, vy + (along + step) * dy
     pc, st = _relation_node(prm, sigma, alpha, x0, y0, p0, psi0, xc, yc, psi_c, step, tol, max_iter)
     return xc, yc, pc, psi_c, st
+
+
+@njit(cache=True)
+def polyline_node(prm, sigma, alpha, x0, y0, p0, psi0, vertices, first, count, tol, max_iter):
+    """Node on a boundary that is a polyline with ``psi`` linear along each segment (a curved wall).
+
+    ``vertices[first:first + count]`` are its vertices ``(x, y, -, psi)`` in order.  As in
+    :func:`boundary_node` one characteristic arrives from the neighbour ``0``; its chord uses
+    ``psi_bar = (psi_0 + psi_c)/2``, and ``psi_c`` is the boundary's at the point the chord
+    reaches (the nearest crossing of a segment ahead): a fixed point, iterated to ``tol``.
+    Returns ``(x, y, p, psi, status)``.
+    """
+    eps = prm[0] if alpha else -prm[0]
+    psi_c = psi0
+    xc, yc = x0, y0
+    length = 0.0
+    converged = False
+    for _ in range(max_iter):
+        psi_bar = 0.5 * (psi0 + psi_c)
+        c, s = sigma * math.cos(psi_bar - eps), sigma * math.sin(psi_bar - eps)
+        best, psi_new = _BIG, psi_c
+        for k in range(first, first + count - 1):
+            ax, ay = vertices[k, 0], vertices[k, 1]
+            wx, wy = vertices[k + 1, 0] - ax, vertices[k + 1, 1] - ay
+            det = wx * s - c * wy
+            if det == 0.0:
+                continue
+            qx, qy = ax - x0, ay - y0
+            lam = (wx * qy - wy * qx) / det
+            t = (c * qy - s * qx) / det
+            if lam > 0.0 and -1e-12 <= t <= 1.0 + 1e-12 and lam < best:
+                best = lam
+                psi_new = vertices[k, 3] + t * (vertices[k + 1, 3] - vertices[k, 3])
+                xc, yc = ax + t * wx, ay + t * wy
+        if best == _BIG:
+            return x0, y0, p0, psi_c, BOUNDARY_LEAVES
+        length = best
+        done = abs(psi_new - psi_c) < tol
+        psi_c = psi_new
+        if done:
+            converged = True
+            break
+    if not converged:
+        return xc, yc, p0, psi_c, BOUNDARY_NO_CONVERGENCE
+    pc, st = _relation_node(prm, sigma, alpha, x0, y0, p0, psi0, xc, yc, psi_c, length, tol, max_iter)
+    return xc, yc, pc, psi_c, st

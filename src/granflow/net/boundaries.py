@@ -2,7 +2,8 @@
 
 * a *left* boundary receives a beta characteristic (the first node of the previous row is the
   beta neighbour), a *right* boundary an alpha characteristic;
-* a :class:`LineBoundary` (wall, axis, loaded surface: a straight line with prescribed ``psi``)
+* a :class:`LineBoundary` (wall, axis, loaded surface: a straight line with prescribed ``psi``),
+  or a :class:`PolylineBoundary` (a curved one: a polyline, ``psi`` linear along each segment),
   keeps its ``n`` fixed, so its nodes appear in every other generation (the reflection of one
   family into the other);
 * a :class:`PrescribedBoundary` supplies known nodes, one per generation (Goursat data on a
@@ -51,6 +52,33 @@ class LineBoundary:
 
     def _encode(self, code):
         return _codes.SEG_LINE, [*self.point, *self.direction, self.psi]
+
+
+class PolylineBoundary:
+    """A curved boundary with prescribed ``psi``: a polyline whose ``psi`` is linear along each
+    segment (a curved wall, say, sampled at many points with its ``psi`` there).
+
+    It is marched like a :class:`LineBoundary` (a node every other generation, where the
+    arriving characteristic meets it; :func:`granflow.net._nodes.polyline_node`), the node's
+    ``psi`` the boundary's at that point.  (The stress march only: the velocity march's slip
+    condition, :class:`granflow.net.velocity.SlipBoundary`, is along a straight wall.)
+
+    Parameters
+    ----------
+    x, y, psi : array_like
+        The vertices in order along the boundary and ``psi`` at each.
+    name : str
+    """
+
+    def __init__(self, x, y, psi, name="boundary"):
+        self.x, self.y, self.psi = (np.asarray(v, dtype=float) for v in (x, y, psi))
+        if self.x.size < 2 or not (self.x.shape == self.y.shape == self.psi.shape):
+            raise ValueError("a polyline boundary needs at least two vertices, each with x, y and psi")
+        self.name = name
+
+    def _encode(self, code):
+        first = code.add_prescribed(np.column_stack([self.x, self.y, np.zeros_like(self.x), self.psi]))
+        return _codes.SEG_POLYLINE, [first, len(self.x)]
 
 
 class CharacteristicBoundary:

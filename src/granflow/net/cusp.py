@@ -6,8 +6,9 @@ net folds: neighbouring lines would cross, and a stress discontinuity must start
 crossing point, the cusp of the lines' envelope.  :func:`granflow.net.march` with
 ``stop_at_fold=True`` returns the generations before the fold; :func:`fold_cusp` locates the
 cusp from them; :func:`split_at_cusp` starts the line there and marches the regions on both of
-its sides (Cauchy data across the fold, no other boundary; what is not done yet: a region with
-a wall or axis beyond the cusp, and the hopper's regions, whose folds still stop a run).
+its sides (Cauchy data across the fold and at most a boundary on the side away from the line:
+a wall, curved or straight; not yet a region that is itself bounded by a line, and not the
+hopper's regions, whose folds still stop a run).
 :func:`node_jacobian` is the net's Jacobian at its nodes, one sign on a net that has not folded.
 
 The method.  Each line ``k`` of the family (ordered across the family) is continued straight
@@ -226,9 +227,10 @@ class CuspSplit:
     line: object
 
 
-def split_at_cusp(law, data, family, ends=(), max_generations=100000, name="region"):
+def split_at_cusp(law, data, family, ends=(), boundary=None, on_boundary=False, max_generations=100000,
+                  name="region"):
     """March the Cauchy data ``data`` to their fold, start a discontinuity at the cusp and march
-    the regions on both sides of it (a region with no other boundary).
+    the regions on both sides of it.
 
     The discontinuity is marched by the line unit process (:class:`~granflow.net.DiscontinuityBoundary`)
     as a line born at a vertex is: its plus side is read from the net upstream of it, its minus
@@ -254,6 +256,12 @@ def split_at_cusp(law, data, family, ends=(), max_generations=100000, name="regi
         The converging family, ``"alpha"`` or ``"beta"``.
     ends : sequence of (name, point, direction)
         Where the line may end (:class:`~granflow.net.DiscontinuityBoundary`).
+    boundary : optional
+        The region's boundary on the side away from the line's (right for a beta family, left
+        for alpha): a wall, say (:class:`~granflow.net.PolylineBoundary` for a curved one); none
+        by default.  Every march of the split takes it on that side.
+    on_boundary : bool
+        Whether the data's end on that side lies on ``boundary``.
     max_generations : int
     name : str
 
@@ -261,18 +269,23 @@ def split_at_cusp(law, data, family, ends=(), max_generations=100000, name="regi
     -------
     CuspSplit
     """
-    orientation, row = data.orientation, data.row()
-    upstream = march(law, orientation, row, max_generations=max_generations, name=name, stop_at_fold=True)
+    on_left = family == "beta"
+    orientation = data.orientation
+    sides = {"left": None, "right": boundary} if on_left else {"left": boundary, "right": None}
+
+    def row():
+        return data.row(bool(on_boundary) and not on_left, bool(on_boundary) and on_left)
+
+    upstream = march(law, orientation, row(), max_generations=max_generations, name=name, stop_at_fold=True, **sides)
     if upstream.stopped_by != "fold":
         raise NumericalError(f"the characteristics of {name} do not fold: no discontinuity starts in it", name)
     cusp = fold_cusp(upstream, family)
     plus_edge, sheet_edge = ("right", "left") if family == "beta" else ("left", "right")
-    plus = march(law, orientation, data.row(), max_generations=max_generations, name=f"{name} (plus side)",
-                 trim_fold=plus_edge)
-    sheet = march(law, orientation, data.row(), max_generations=max_generations, name=f"{name} (minus side)",
-                  trim_fold=sheet_edge)
-    seed = _minus_seed(law, sheet, cusp, family, f"seed of {name} past its cusp")
-    on_left = family == "beta"
+    plus = march(law, orientation, row(), max_generations=max_generations, name=f"{name} (plus side)",
+                 trim_fold=plus_edge, **sides)
+    sheet = march(law, orientation, row(), max_generations=max_generations, name=f"{name} (minus side)",
+                  trim_fold=sheet_edge, **sides)
+    seed, far_on = _minus_seed(law, sheet, cusp, family, f"seed of {name} past its cusp")
     if seed.reversed:  # the cusp must stay the seed's end on the line's side
         raise NumericalError(f"the seed past the cusp of {name} runs to the wrong side of its line", name,
                              (cusp.x, cusp.y))
@@ -281,9 +294,9 @@ def split_at_cusp(law, data, family, ends=(), max_generations=100000, name="regi
              "p_plus": cusp.p, "psi_plus": cusp.psi, "chord": cusp.direction, "type_margin": math.nan}
     line = DiscontinuityBoundary(TriangulatedField(plus, name=plus.name), first, list(ends), orientation,
                                  name=f"line from the cusp of {name}")
-    left, right = (line, None) if on_left else (None, line)
-    minus = march(law, seed.orientation, seed.row(on_left, not on_left), left=left, right=right,
-                  max_generations=max_generations, name=f"{name} past its cusp")
+    left, right = (line, boundary) if on_left else (boundary, line)
+    minus = march(law, seed.orientation, seed.row(on_left or far_on, not on_left or far_on), left=left,
+                  right=right, max_generations=max_generations, name=f"{name} past its cusp")
     return CuspSplit(upstream, cusp, plus, sheet, seed, minus, line)
 
 
@@ -295,7 +308,8 @@ def _minus_seed(law, sheet, cusp, family, where):
     The cusp lies inside a cell of that generation: the chord from it to the nearest nodes may
     run close to a characteristic, or back across one.  Those nodes are left out until the data
     are Cauchy data at least half as far from the characteristics as the generation's own nodes
-    are (:class:`~granflow.net.CauchyData`'s margin).
+    are (:class:`~granflow.net.CauchyData`'s margin).  Returns ``(seed, far_on)``: whether the
+    seed's far end lies on the region's boundary.
     """
     best, best_d = None, math.inf
     for m, r in enumerate(sheet.rows):
@@ -308,6 +322,7 @@ def _minus_seed(law, sheet, cusp, family, where):
     if best is None:
         raise NumericalError("no generation of the downstream sheet reaches the cusp", sheet.name, (cusp.x, cusp.y))
     r, m = sheet.rows[best], best
+    far_on = bool(r.right_on_boundary if family == "beta" else r.left_on_boundary)
     index = (r.n0 + 2 * np.arange(len(r)) + m) // 2 if family == "beta" else (r.n0 + 2 * np.arange(len(r)) - m) // 2
     past = np.flatnonzero(index > cusp.index if family == "beta" else index < cusp.index)
     if family == "alpha":
@@ -328,6 +343,6 @@ def _minus_seed(law, sheet, cusp, family, where):
         except CharacteristicCurveError:
             continue
         if seed.min_margin >= 0.5 * own:
-            return seed
+            return seed, far_on
     raise NumericalError("no chord from the cusp crosses the characteristics of the downstream sheet",
                          sheet.name, (cusp.x, cusp.y))
