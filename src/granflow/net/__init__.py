@@ -7,12 +7,15 @@ it generation by generation into a :class:`Net`.  Its modules:
 * :mod:`granflow.net.region` -- :class:`Row`, :class:`Net`, :class:`CauchyData` and
   :func:`march`, the Python interface of the compiled march;
 * :mod:`granflow.net.boundaries` -- what the march does at each end of a row
-  (:class:`LineBoundary`, :class:`CharacteristicBoundary`, :class:`PrescribedBoundary`,
+  (:class:`LineBoundary`, :class:`PolylineBoundary`, :class:`CharacteristicBoundary`, :class:`PrescribedBoundary`,
   :class:`ChainBoundary`, :class:`DiscontinuityBoundary`);
 * :mod:`granflow.net.unitprocess` -- the interior node and the centred fan, and the exceptions
   for the kernels' status codes;
 * :mod:`granflow.net.interpolate` -- :class:`~granflow.net.interpolate.TriangulatedField`, a
   net read between its nodes on its own triangles;
+* :mod:`granflow.net.cusp` -- :func:`~granflow.net.cusp.fold_cusp`, where the characteristics
+  of one family of a net marched to its fold (``march(..., stop_at_fold=True)``) first cross:
+  the cusp of their envelope, where a discontinuity must start;
 * :mod:`granflow.net.corner` -- the free-surface corner region of a (nearly) fully rough wall,
   traced in its exact corner field instead of marched;
 * the compiled kernels, grouped by technology: ``_nodes`` (unit processes), ``_line`` (the
@@ -31,8 +34,9 @@ orchestration (:mod:`granflow.silo`), the exact fields, the results, the command
 presentation modules, which import it.
 """
 
-from .boundaries import CharacteristicBoundary, ChainBoundary, DiscontinuityBoundary, LineBoundary, PrescribedBoundary
+from .boundaries import (CharacteristicBoundary, ChainBoundary, DiscontinuityBoundary, LineBoundary, PolylineBoundary,
+                         PrescribedBoundary)
 from .region import CauchyData, Net, Row, march
 
 __all__ = ["CauchyData", "ChainBoundary", "CharacteristicBoundary", "DiscontinuityBoundary", "LineBoundary", "Net",
-           "PrescribedBoundary", "Row", "march"]
+           "PolylineBoundary", "PrescribedBoundary", "Row", "march"]
