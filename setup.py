@@ -2,8 +2,12 @@
 
 After the package is copied to the build folder, its kernels are compiled there ahead of time into
 the extension module ``granflow/net/_compiled`` (numba's ahead-of-time compiler, run in a separate
-process: ``python -m granflow.net.aot``, about 20 s), with the record of what it was built for
-(``_compiled.json``: the kernel sources' hash, the processor, Python's and numpy's versions).  A
+process: ``python -m granflow.net.aot``, about a minute), with the record of what it was built for
+(``_compiled.json``: the kernel sources' hash, the processor, Python's and numpy's versions).
+The build compiles the kernels just in time first (numba's ahead-of-time compiler compiles the
+functions an entry point calls through their own dispatchers), and their cache entries
+(``granflow/net/__pycache__``) go into the wheel too: the just-in-time path
+(``GRANFLOW_KERNELS=jit``, the tests of that path) then loads instead of compiling.  A
 run where the record matches calls that machine code and never imports numba
 (:mod:`granflow.net.kernels`); where it does not (a wheel built on another processor, other
 versions) the kernels are compiled just in time by numba on the first run, so a wheel that does
@@ -54,15 +58,13 @@ class BuildWithKernels(build_py):
         folder = os.path.join(os.path.abspath(self.build_lib), "granflow", "net")
         with tempfile.TemporaryDirectory(prefix="granflow-build-") as cache:
             env["GRANFLOW_CACHE_DIR"] = cache  # the exact fields it samples stay out of the user's cache
-            env["NUMBA_CACHE_DIR"] = os.path.join(cache, "numba")  # the ahead-of-time build leaves no jit cache
-            print("granflow: compiling the solver's kernels for this machine (about 20 s)", flush=True)
+            print("granflow: compiling the solver's kernels for this machine (about a minute)", flush=True)
             done = subprocess.run([sys.executable, "-m", "granflow.net.aot", folder], env=env, capture_output=True,
                                   text=True)
             if done.returncode == 0:
                 return
             print(f"granflow: the kernels could not be compiled ahead of time ({_last_line(done)}); compiling "
                   "numba's just-in-time kernels instead (about 40 s)", flush=True)
-            del env["NUMBA_CACHE_DIR"]
             done = subprocess.run([sys.executable, "-c", WARM_UP], env=env, capture_output=True, text=True)
         if done.returncode != 0:
             print(f"granflow: the kernels were not compiled at build time ({_last_line(done)}); they will be "
