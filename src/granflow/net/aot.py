@@ -9,8 +9,9 @@ last, so a build cut short leaves an extension that is never used.  The exported
 release the interpreter lock while they run (as numba's ``nogil=True``; they touch no Python
 object), so that the command line can import matplotlib, or write ``field.vtu``, on another
 thread meanwhile.  Each entry point is first
-compiled just in time for its argument types, which gives numba the type of its result.  About
-20 s on two cores.
+compiled just in time for its argument types, which gives numba the type of its result (numba's
+ahead-of-time compiler compiles the kernels an entry point calls through their own dispatchers
+too): about a minute on two cores from a cold numba cache, 20 s from a warm one.
 """
 
 from __future__ import annotations
