@@ -338,7 +338,8 @@ def test_compile_time_is_measured_apart_from_the_solve(monkeypatch):
 def test_a_built_install_ships_the_kernels_compiled_for_this_machine():
     """``pip install .`` compiles the kernels ahead of time while building the wheel (setup.py) and
     installs the extension module and its record with the package, so that every run, the first
-    one included, calls them without compiling or importing numba.  Checked where granflow runs
+    one included, calls them without compiling or importing numba; numba's cache of the same
+    kernels compiled just in time ships too (the build compiles them first).  Checked where granflow runs
     from an installed wheel (CI's ``.ci/run``); a source checkout compiles them in place."""
     from importlib import metadata
 
@@ -353,6 +354,7 @@ def test_a_built_install_ships_the_kernels_compiled_for_this_machine():
     shipped = [str(f) for f in files]
     assert any("granflow/net/_compiled." in name and name.endswith((".so", ".pyd")) for name in shipped), shipped[:5]
     assert "granflow/net/_compiled.json" in [name.replace("\\", "/") for name in shipped]
+    assert any("_march.march_region" in name and name.endswith(".nbi") for name in shipped)  # the jit path's cache
     assert kernels.backend() == "aot"
     assert not kernels_need_compiling()
 
