@@ -170,3 +170,80 @@ def test_a_region_that_does_not_reach_the_outlet_beside_its_line_end_is_its_own_
     with pytest.raises(ConvergenceError, match="cannot be continued past the outlet") as info:
         diagnosis._check_outlet_reached(cut, line, wall, hopper, "region 10")
     assert info.value.where == "region 10" and info.value.point is not None
+
+
+# The weakest reflected lines of very steep, high-friction discharge (issue 12): at theta_w = 10.5,
+# phi = 44.05, phi_w = 13.89, 1000 Pa the lines weaken by about a tenth at each reflection, and the
+# one from the wall vertex of region 20 (0.18 deg, margin 0.088 deg) failed at every resolution:
+# its nodes lie where the region's characteristics from the seed reach it, spaced like the
+# distance from the vertex over the seed's intervals, and the characteristics above it bend by
+# 2 rad/m, so a step of 2 mm (384 intervals) turned it by 3.3 times its margin and its Newton
+# solve failed 0.15 m from the vertex; 768 intervals folded at the vertex (round-off of a seed
+# at 1e-8 of the width).  The line is replaced by the characteristic from the vertex, with the
+# velocity jump carried along it and reflected at the axis (granflow.silo.regions.WEAK_LINE_DEG).
+STEEP_WEAK = dict(theta_w=10.5, phi=44.05, phi_w=13.89, surcharge=1000.0)
+
+
+def _flux_loss(result, x_above, x_below):
+    return checks.section_flux(result, x_below) / checks.section_flux(result, x_above) - 1.0
+
+
+@pytest.mark.slow
+def test_an_unresolved_weak_wall_line_is_its_characteristic():
+    """The case solves at 12 and 24 (about 25 and 20 s): the last line is the characteristic from
+    region 20's wall vertex, the wall is at its friction down to the outlet, the tractions are
+    continuous across every line (the weak one to the order of its jump squared), the vertical
+    balance is small and falls with the resolution, and the mass flux through the weak region
+    agrees with the flux above it to an error that halves with the resolution (the velocity jump
+    reflected at the axis is taken in one cell of the net: 0.63, 0.34, 0.17 % at 12, 24 and 48)."""
+    balance, loss = {}, {}
+    for resolution in (12, 24):
+        result = granflow.solve_hopper(resolution=resolution, **STEEP_WEAK)
+        assert result.summary["status"] == 0
+        lines = result.summary["discontinuities"]
+        weak = lines[-1]
+        assert len(lines) == 19 and weak["start_on"] == "wall"
+        assert weak["weak_jump_deg"] == pytest.approx(0.177, abs=0.003)
+        assert result.solution.regions[-1].structure == "weak"
+        np.testing.assert_allclose(checks.wall_friction_ratio(result), math.tan(math.radians(STEEP_WEAK["phi_w"])),
+                                   rtol=1e-9)
+        delta = math.radians(weak["weak_jump_deg"])
+        for d in lines:
+            assert max(checks.traction_jumps(result, d["k"])) < (10.0 * delta ** 2 if d is weak else 1e-9), d["k"]
+        x_top, x_out = result.summary["x_top"], result.summary["x_outlet"]
+        assert result.wall["x"].min() == pytest.approx(x_out, rel=1e-12)
+        balance[resolution] = max(abs(checks.vertical_balance(result, x_out + f * (x_top - x_out)))
+                                  for f in (0.8, 0.5, 0.2, 0.05))
+        # above the weak line (region 19) and below its reflection at the axis (x = 1.136 m)
+        loss[resolution] = abs(_flux_loss(result, 1.2, 0.9))
+        fluxes = [checks.section_flux(result, x_out + f * (x_top - x_out)) for f in (0.8, 0.5, 0.2)]
+        np.testing.assert_allclose(fluxes, fluxes[0], rtol=2e-3)
+    assert balance[24] < balance[12] < 1e-4
+    assert loss[24] < 0.6 * loss[12] < 0.005
+
+
+def test_without_the_replacement_the_weak_wall_line_fails(monkeypatch):
+    """With no line replaced the same case fails in region 20 (the stress stage alone, at 12): what
+    makes it solve is the characteristic, not some other change."""
+    from granflow.errors import NumericalError
+    from granflow.problem import HopperProblem
+    from granflow.silo import regions
+
+    monkeypatch.setattr(regions, "WEAK_LINE_DEG", 0.0)
+    with pytest.raises(NumericalError, match="region 20"):
+        regions._solve_flat_top(HopperProblem.from_inputs(resolution=12, **STEEP_WEAK))
+
+
+def test_the_weak_jump_is_spread_over_its_first_step():
+    """The characteristic's first point lies at least the spread from the vertex, the others at
+    the region's step beyond it, the last one kept (granflow.silo.vertices._resample_edge)."""
+    from granflow.silo.vertices import _resample_edge
+
+    edge = [(0.0, -s, 1.0 + s, 0.1 * s) for s in np.linspace(0.1, 1.0, 10)]
+    x, y, p, psi = _resample_edge((0.0, 0.0), (1.0, 0.0), edge, 0.05, first=0.2)
+    steps = np.diff(np.concatenate([[0.0], -y]))
+    assert steps[0] == pytest.approx(0.2) and y[-1] == pytest.approx(-1.0)
+    np.testing.assert_allclose(steps[1:], 0.05)
+    np.testing.assert_allclose(p, 1.0 - y)  # linear along the edge
+    x2, y2, _, _ = _resample_edge((0.0, 0.0), (1.0, 0.0), edge, 0.05)
+    np.testing.assert_allclose(np.diff(np.concatenate([[0.0], -y2])), 0.05)

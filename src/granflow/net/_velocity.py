@@ -246,8 +246,8 @@ def _velocity_relation(x, y, psi, gx, gy, u, v, src, dst, alpha, sig, eps, s_phi
 
 @njit(cache=True)
 def _march_row(x, y, psi, kind, row_start, row_n0, gx, gy, u, v, m, eps, s_phi, hoop, sig_a, sig_b,
-               left_kind, left_dir, right_kind, right_dir, normals, plus_x, plus_y, plus_u, plus_v, plus_tri,
-               plus_nbr, plus_values, count, simplex):
+               left_kind, left_dir, right_kind, right_dir, normals, after_dir, plus_x, plus_y, plus_u, plus_v,
+               plus_tri, plus_nbr, plus_values, count, simplex):
     """The velocity of the nodes of generation ``m`` (see :func:`march_velocity`).  Returns
     ``(status, where, count, simplex)``: the line nodes used so far and the last upstream triangle."""
     base, prev_base = row_start[m], row_start[m - 1]
@@ -271,8 +271,12 @@ def _march_row(x, y, psi, kind, row_start, row_n0, gx, gy, u, v, m, eps, s_phi, 
         # a left boundary receives a beta characteristic, a right one an alpha characteristic
         cx, cy, rhs = _velocity_relation(x, y, psi, gx, gy, u, v, src, i, not left,
                                          sig_b if left else sig_a, eps, s_phi, hoop)
-        if bkind == 1:
-            wx, wy = (left_dir[0], left_dir[1]) if left else (right_dir[0], right_dir[1])
+        if bkind == 1 or (count >= normals.shape[0] and (after_dir[0] != 0.0 or after_dir[1] != 0.0)):
+            # slip along the boundary (a jump boundary's nodes used up: the boundary after it)
+            if bkind == 1:
+                wx, wy = (left_dir[0], left_dir[1]) if left else (right_dir[0], right_dir[1])
+            else:
+                wx, wy = after_dir[0], after_dir[1]
             t = rhs / (cx * wx + cy * wy)
             u[i], v[i] = t * wx, t * wy
             continue
@@ -291,6 +295,14 @@ def _march_row(x, y, psi, kind, row_start, row_n0, gx, gy, u, v, m, eps, s_phi, 
         flux = nx * up + ny * vp
         u[i] = (rhs * ny - cy * flux) / det
         v[i] = (cx * flux - rhs * nx) / det
+        if count == normals.shape[0] and after_dir[2] > 0.5:
+            # the line's last node lies on the boundary after it (a vertex): the velocity jump the
+            # line carries is reflected along the other family, across which the velocity normal to
+            # it is continuous, and the velocity slides along the boundary there
+            chi = psi[i] - eps if left else psi[i] + eps
+            mx, my = math.sin(chi), -math.cos(chi)
+            t = (mx * u[i] + my * v[i]) / (mx * after_dir[0] + my * after_dir[1])
+            u[i], v[i] = t * after_dir[0], t * after_dir[1]
     return OK, -1, count, simplex
 
 
@@ -335,15 +347,17 @@ def _velocity_gradient_row(x, y, u, v, row_start, row_n0, m, at, F, fit_nc, fit_
 
 @njit(cache=True)
 def march_velocity(x, y, psi, kind, row_start, row_n0, gx, gy, fit_psi, at, u0, v0, phi, sig_a, sig_b,
-                   left_kind, left_dir, right_kind, right_dir, normals,
+                   left_kind, left_dir, right_kind, right_dir, normals, after_dir,
                    plus_x, plus_y, plus_u, plus_v, plus_tri, plus_nbr, axisymmetric):
     """Velocity at every node of a net from its first row and its boundaries, with the velocity
     gradients at the nodes ``at``: one least-squares fit per node serves ``psi``, ``u`` and ``v``.
 
     A boundary kind is 0 (none), 1 (slip along ``*_dir``: wall, axis) or 2 (a discontinuity:
     normal velocity continuous with the plus side read from ``plus_*``, ``normals[k]`` the line
-    normal at its ``k``-th node after the first).  ``axisymmetric`` adds the hoop strain rate
-    to the incompressibility (``y`` the distance from the axis).  With ``fit_psi`` the gradient
+    normal at its ``k``-th node after the first; once they are used up, slip along ``after_dir[:2]``
+    if it is not zero: the boundary the discontinuity ends on, on which its last node lies if
+    ``after_dir[2]`` is 1).  ``axisymmetric`` adds the hoop
+    strain rate to the incompressibility (``y`` the distance from the axis).  With ``fit_psi`` the gradient
     of ``psi`` is fitted into ``gx, gy`` (:func:`node_gradients`) generation by generation just
     before the velocity there needs it; else ``gx, gy`` hold it already (an exact field).  The
     fits of a generation are kept in a ring of ``ROW_REACH + 1`` generations until the velocity
@@ -379,8 +393,8 @@ def march_velocity(x, y, psi, kind, row_start, row_n0, gx, gy, fit_psi, at, u0, 
         if m >= 1:
             status, where, count, simplex = _march_row(
                 x, y, psi, kind, row_start, row_n0, gx, gy, u, v, m, eps, s_phi, hoop, sig_a, sig_b, left_kind,
-                left_dir, right_kind, right_dir, normals, plus_x, plus_y, plus_u, plus_v, plus_tri, plus_nbr,
-                plus_values, count, simplex)
+                left_dir, right_kind, right_dir, normals, after_dir, plus_x, plus_y, plus_u, plus_v, plus_tri,
+                plus_nbr, plus_values, count, simplex)
         if m >= ROW_REACH and status == OK and no_fit < 0:
             no_fit = _velocity_gradient_row(x, y, u, v, row_start, row_n0, m - ROW_REACH, at, F, fit_nc,
                                             fit_reach, width, idx, grad)

@@ -112,12 +112,18 @@ class JumpBoundary:
     ``plus`` the upstream region's velocity (a :class:`~granflow.net.interpolate.TriangulatedField`
     of ``(u, v)``); the tangential velocity of the minus side follows from the characteristic
     arriving from the region and may jump.  After the march ``plus_values[k]`` holds the
-    upstream velocity read at line node ``k + 1``.
+    upstream velocity read at line node ``k + 1``.  ``then``, a :class:`SlipBoundary`, serves the
+    nodes of that side after the line's (the boundary a weak line's characteristic reaches); with
+    ``ends_on_then`` the line's last node lies on it, a vertex where the velocity jump the line
+    carries is reflected: the node's velocity slides along that boundary, with the velocity
+    normal to the other family's characteristic continuous with the line's minus side.
     """
 
-    def __init__(self, normals, plus):
+    def __init__(self, normals, plus, then=None, ends_on_then=False):
         self.normals = np.ascontiguousarray(np.asarray(normals, dtype=float).reshape(-1, 2))
         self.plus = plus
+        self.then = then
+        self.ends_on_then = bool(ends_on_then and then is not None)
         self.plus_values = np.empty((0, 2))
 
 
@@ -132,7 +138,7 @@ def _boundary_code(boundary, name):
 
 
 def march_velocity(net, phi, first_u, first_v, left=None, right=None, name="region", axisymmetric=False,
-                   gradients_at=None):
+                   gradients_at=None, kind=None):
     """The velocity at every node of ``net`` (flat order), from its first row and boundaries.
 
     Parameters
@@ -154,6 +160,10 @@ def march_velocity(net, phi, first_u, first_v, left=None, right=None, name="regi
         that give ``grad psi`` (:func:`psi_gradient`): one factorisation per node for ``psi``,
         ``u`` and ``v``, made generation by generation as the march needs it and kept until the
         velocity its block reaches is known (:func:`granflow.net._velocity.march_velocity`).
+    kind : ndarray of int8, optional
+        The boundary each node lies on (as ``net.kind``, which it replaces here): the nodes of a
+        weak line's characteristic, kept as interior nodes of the stress net, are its line nodes
+        for the velocity.
 
     Returns
     -------
@@ -174,17 +184,20 @@ def march_velocity(net, phi, first_u, first_v, left=None, right=None, name="regi
         tri, nbr = jump.plus.triangles
         plus = (jump.plus._px, jump.plus._py, jump.plus._v1, jump.plus._v2, tri, nbr)
         normals = jump.normals
+        after = np.zeros(3) if jump.then is None else np.array([*jump.then.direction, float(jump.ends_on_then)])
     else:
         plus = (np.empty(0), np.empty(0), np.empty(0), np.empty(0), np.empty((0, 3), dtype=np.int32),
                 np.empty((0, 3), dtype=np.int32))
         normals = np.empty((0, 2))
+        after = np.zeros(3)
     first = int(net.row_start[1])
     u0 = np.broadcast_to(np.asarray(first_u, dtype=float), (first,)).copy()
     v0 = np.broadcast_to(np.asarray(first_v, dtype=float), (first,)).copy()
     u, v, grad, plus_values, status, k = _velocity.march_velocity(
-        net.x, net.y, net.psi, net.kind, net.row_start, net.row_n0, gx, gy, exact is None, at, u0, v0, float(phi),
-        float(net.orientation[0]), float(net.orientation[1]), left_kind, left_dir, right_kind, right_dir, normals,
-        *plus, bool(axisymmetric))
+        net.x, net.y, net.psi, net.kind if kind is None else np.ascontiguousarray(kind, dtype=np.int8), net.row_start,
+        net.row_n0, gx, gy, exact is None, at, u0, v0, float(phi), float(net.orientation[0]),
+        float(net.orientation[1]), left_kind, left_dir, right_kind, right_dir, normals, after, *plus,
+        bool(axisymmetric))
     if status == _codes.GRADIENT_SINGULAR:
         raise NumericalError(f"cannot fit a node gradient in {net.name}: isolated nodes", net.name,
                              (net.x[k], net.y[k]))

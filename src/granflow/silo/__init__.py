@@ -13,7 +13,7 @@ The layer's modules, from the entry down:
 - :mod:`.solve`: :func:`solve_hopper`, the radial top, the compile timer;
 - :mod:`.regions`: the flat-top region loop (the top region, then one region per vertex);
 - :mod:`.vertices`: the vertex seeds, the top corner's fan, the fully rough wall's Goursat
-  region, the weak axis vertex;
+  region, the weak vertex (a weak line replaced by its characteristic);
 - :mod:`.velocity_stage`: the double-shearing velocity of the regions (discharge);
 - :mod:`.assemble`: the result (kept nodes, wall table, line arrays, summary);
 - :mod:`.diagnosis`: the march of a line region and the conical failure it explains;

@@ -47,6 +47,19 @@ TRACE_GRAZING_DEG = 5.0
 #: beyond the region up to resolution 96 (0.155 deg at theta_w = 11.57, phi = 22.18, phi_w = 10.18,
 #: 1000 Pa solved at 12 and 24 and folded at 48 and 96; 0.058 deg solves at 96).
 WEAK_JUMP_DEG = 0.1
+#: A line from a vertex (wall or axis, wedge only) whose jump is below this many degrees and whose
+#: region fails on the finest seed (:data:`granflow.silo.vertices.MAX_SEED_INTERVALS`) is replaced by
+#: the characteristic from the vertex, as a weak axis vertex is (:func:`_weak_vertex_region`).  Such a
+#: line lies within half its jump of a characteristic; its nodes are where the region's
+#: characteristics reach it, spaced like the distance from the vertex over the seed's intervals (the
+#: vertex net is self-similar), and they must be close enough that the line turns by less than its
+#: margin from one to the next: where the characteristics above it bend (2 rad/m at theta_w = 10.5,
+#: phi = 44.05, phi_w = 13.89, 1 kPa, a 0.18 deg line at its region 20), that is a step of 0.6 mm,
+#: about 0.3 % of the distance, more than 768 intervals give (the line failed 0.15 m from its
+#: vertex with 384, 1.4 % steps turning by 3.3 times its 0.082 deg margin).  The replacement
+#: changes the states by O(jump^3) (1e-7 at 0.2 deg) and moves the jump by half the jump times its
+#: path, below the discretisation error at resolutions 12 to 96 (docs/limits.md).
+WEAK_LINE_DEG = 0.2
 
 
 def _solve_flat_top(problem: HopperProblem) -> Solution:
@@ -64,6 +77,9 @@ def _solve_flat_top(problem: HopperProblem) -> Solution:
     (:func:`_rough_wall_region`) instead of a seed.  At the top corner the criterion may also find
     a fan (:func:`_top_corner_fan`) or no characteristic of the top state entering the material,
     where the wall lies in the top region's domain of determinacy (:func:`_top_state_to_wall`).
+    A weak line (:data:`WEAK_JUMP_DEG` at a filling axis vertex; :data:`WEAK_LINE_DEG` where its
+    region fails on the finest seed) is replaced by the characteristic from its vertex, the region
+    below it going on to the outlet (:func:`_weak_vertex_region`).
     """
     law = _law(problem)
     q0 = problem.surcharge
@@ -178,8 +194,21 @@ def _vertex_loop(top, regions, vertex, plus_state, first="corner"):
             raise NumericalError(f"the state at the vertex of {name} already satisfies the {on} condition; "
                                  "no line starts there", name, vertex)
         jump = vertex_jump(plus_state[1], psi_b, law.phi, inside, plus_orientation, name, vertex)
-        net, line, orientation, left, right, traced, refine = _vertex_region(
-            top, k, vertex, on, plus_net, plus_orientation, plus_state, jump, refine, wall_vertex_states)
+        try:
+            net, line, orientation, left, right, traced, refine = _vertex_region(
+                top, k, vertex, on, plus_net, plus_orientation, plus_state, jump, refine, wall_vertex_states)
+        except NumericalError as exc:
+            weak = _unresolved_weak_line(top, exc, regions[-1], vertex, on, plus_state, name)
+            if weak is None:
+                raise
+            plus_net.release()
+            if wall_vertex_states and wall_vertex_states[-1].region == k:
+                wall_vertex_states.pop()  # (the failed region's; the weak region's vertex node is its first wall point)
+            if on == "wall":
+                wall_vertex_states.append(WallVertexState(vertex[0], vertex[1], k, float(weak[0].net.p[0]), psi_b))
+            regions.append(weak[0])
+            lines.append(Line(weak[1], on, vertex, weak_jump=psi_b - plus_state[1]))
+            break
         line.plus = None  # the line is done: drop its reader of the upstream region
         plus_net.release()
         regions.append(Region(net, left.name, right.name, orientation, "traced" if traced else "marched",
@@ -195,6 +224,18 @@ def _vertex_loop(top, regions, vertex, plus_state, first="corner"):
     else:
         raise NumericalError(f"more than {MAX_REGIONS} regions before the outlet", f"region {MAX_REGIONS + 1}")
     return lines, wall_vertex_states
+
+
+def _unresolved_weak_line(top, exc, upstream, vertex, on, plus_state, name):
+    """The weak vertex region (:func:`_weak_vertex_region`) in place of a region whose line failed
+    with ``exc`` on its finest seed, if the line is weaker than :data:`WEAK_LINE_DEG` (a wedge,
+    not at a named limit, the failure the region's own); else ``None``."""
+    psi_b = top.boundary_psi[on]
+    if (top.law.axisymmetric or exc.limit is not None or (exc.where or "").split(",")[0] != name
+            or not abs(psi_b - plus_state[1]) < math.radians(WEAK_LINE_DEG)):
+        return None
+    return _weak_vertex_region(top.law, top.hopper, upstream.net, upstream, vertex, plus_state, psi_b,
+                               top.boundaries, top.n, name, on)
 
 
 def _vertex_region(top, k, vertex, on, plus_net, plus_orientation, plus_state, jump, refine, wall_vertex_states):

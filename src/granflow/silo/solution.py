@@ -43,6 +43,8 @@ class Region:
     ``structure`` says how it was built: ``"marched"`` (from Cauchy data or a vertex seed),
     ``"traced"`` (in the exact corner field of a free-surface corner, :mod:`granflow.net.corner`),
     ``"top_state_to_wall"`` (the top region alone, the wall in its domain of determinacy),
+    ``"weak"`` (below a weak vertex, across the characteristic that replaces its line:
+    :func:`granflow.silo.vertices._weak_vertex_region`),
     ``"top_corner_fan"`` (the top region with a centred fan at the top corner: ``fan`` holds its
     ``rays``, ``psi_from`` and ``psi_to``), ``"radial"`` (the radial top's single region) or
     ``"deep"`` (the bin of a silo under the deep top: its exact field as Cauchy data).

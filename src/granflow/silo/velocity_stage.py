@@ -100,7 +100,8 @@ def _region_velocity(law, hopper, k, info, region, upstream):
     nodes = line.nodes
     # the region's line nodes include those beyond a line's end at the outlet (line.beyond)
     normals = [(math.cos(n["eta"]), math.sin(n["eta"])) for n in nodes + line.beyond]
-    on_left = region.left.startswith("line")
+    weak = region.structure == "weak"  # the line is the characteristic from the vertex (its nodes m = 1, 2 ...)
+    on_left = region.right == info.start_on if weak else region.left.startswith("line")
     boundary_name = region.right if on_left else region.left
     w = np.asarray(hopper.lines[boundary_name][1])
     # vertex velocity: along the boundary, with the upstream normal velocity across the line
@@ -109,7 +110,19 @@ def _region_velocity(law, hopper, k, info, region, upstream):
     t = float(n0 @ up_v) / float(n0 @ w)
     net = region.net
     first_row = slice(0, int(net.row_start[1]))
-    jump = JumpBoundary(normals[1:], plus)
+    flat = net.flat()
+    side = 1 if on_left else 2
+    kind = flat["kind"]
+    if weak:
+        # its nodes, interior nodes of the stress net (they are the upstream net's), are the line's
+        # here: the normal velocity continuous across it, the tangential one may jump; the boundary
+        # it reaches (its end_on) serves the nodes after them, from its last node (a vertex) on
+        kind = kind.copy()
+        ends = np.array([int(net.row_start[m + (0 if on_left else 1)]) - (0 if on_left else 1)
+                         for m in range(1, len(nodes))])
+        kind[ends] = side
+        then = _slip(region.left if on_left else region.right, hopper.lines)
+    jump = JumpBoundary(normals[1:], plus, then if weak else None, ends_on_then=weak and line.end_on is not None)
     slip = SlipBoundary(w)
     left, right = (jump, slip) if on_left else (slip, jump)
     u0, v0 = np.full(first_row.stop, t * w[0]), np.full(first_row.stop, t * w[1])
@@ -120,20 +133,21 @@ def _region_velocity(law, hopper, k, info, region, upstream):
     u0[end] += correction * n0[0]
     v0[end] += correction * n0[1]
     u, v, gradients = march_velocity(net, law.phi, u0, v0, left, right, name=f"region {k}",
-                                     axisymmetric=law.axisymmetric, gradients_at=_inside(hopper.geo, net.x, net.y))
+                                     axisymmetric=law.axisymmetric, gradients_at=_inside(hopper.geo, net.x, net.y),
+                                     kind=kind)
     upstream.net.release()
     # the side of the line the normal points to: toward the minus side if the seed's far end,
-    # on the boundary, lies along it
+    # on the boundary, lies along it (below a weak vertex, the first boundary node after the vertex)
     far_node = first_row.stop - 1 if on_left else 0
+    if weak:
+        far_node = int(np.flatnonzero((kind == 3 - side) & (flat["m"] > 0))[0])
     far = (net.x[far_node], net.y[far_node])
     normal_into_minus = (far[0] - nodes[0]["x"]) * n0[0] + (far[1] - nodes[0]["y"]) * n0[1] > 0.0
     first_plus = plus(nodes[0]["x"], nodes[0]["y"])
     kept = len(nodes) - 1  # the line's own nodes after the first (not those beyond the outlet)
     u_plus = np.array([first_plus[0]] + [p[0] for p in jump.plus_values[:kept]])
     v_plus = np.array([first_plus[1]] + [p[1] for p in jump.plus_values[:kept]])
-    flat = net.flat()
-    side = 1 if on_left else 2
-    line_nodes = np.flatnonzero((flat["kind"] == side) & (flat["m"] > 0))
+    line_nodes = np.flatnonzero((kind == side) & (flat["m"] > 0))
     first_node = np.flatnonzero(flat["m"] == 0)[0 if on_left else -1]
     order = np.concatenate([[first_node], line_nodes[:kept]])
     velocity = _velocity(net, u, v, gradients, law, (t * w[0], t * w[1]))

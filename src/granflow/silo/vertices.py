@@ -1,6 +1,6 @@
 """The vertices of the flat-top structure: the seed of a vertex region and its first line node,
 the refinement of a failed seed, the centred fan at the top corner, the Goursat region below
-a fully rough wall's vertex, and the region below a weak axis vertex (no line)."""
+a fully rough wall's vertex, and the region below a weak vertex (no line)."""
 
 from __future__ import annotations
 
@@ -24,6 +24,10 @@ CORNER_SEED_DISTANCE = 1e-3
 #: A vertex region whose line fails is marched again on a seed twice as fine, of at most this many
 #: intervals (:func:`_refine_after`); later regions start at the refinement the last one needed.
 MAX_SEED_INTERVALS = 768
+#: The first step along the characteristic that replaces a weak line is at least this many times
+#: the jump (radians) times the vertex's height above the outlet (:func:`_weak_vertex_region`:
+#: a 0.18 deg jump 0.63 m above the outlet folded with 2 times, at resolution 96, and solved with 4).
+WEAK_SPREAD = 8.0
 
 
 def _vertex_seed(law, hopper, plus, vertex, on, p_minus, psi_b, d_line, eta, plus_orientation, q0, n, name,
@@ -301,8 +305,10 @@ def _rough_wall_region(law, hopper, vertex, plus, plus_state, plus_orientation, 
     return net, line, orientation, line, wall
 
 
-def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, psi_b, boundaries, n, name):
-    """The region below an axis vertex whose two states differ by a weak jump, without a line.
+def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, psi_b, boundaries, n, name,
+                        on="axis"):
+    """The region below a vertex on ``on`` (the axis or the wall) whose two states differ by a weak
+    jump, without a line.
 
     Where a line reaches the axis with ``psi`` within :data:`WEAK_JUMP_DEG` of the axis value,
     the line the vertex would start is within half the jump of the characteristic of the upstream
@@ -312,10 +318,21 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     the characteristic relation across it to second order in the jump (``p-/p+ = exp(-+2 tan(phi)
     Delta)``), so the line is replaced by that characteristic: the region is the Goursat problem
     on it (the upstream edge, resampled at the region's step, one point a generation, then the
-    boundary the edge reaches) and the axis, from the vertex node, where the jump (or a weak fan)
-    is taken in one step of the net.  (Both wall pressures and the vertical balance converge
-    with the resolution; the traction mismatch at the vertex node is of the order of the jump
-    squared.)
+    boundary the edge reaches) and the vertex's boundary ``on``, from the vertex node, where the
+    jump (or a weak fan) is taken in the first step of the net.  (Both wall pressures and the
+    vertical balance converge with the resolution; the traction mismatch at the vertex node is
+    of the order of the jump squared.)  The same holds at a wall vertex whose marched line cannot
+    be resolved (:data:`granflow.silo.regions.WEAK_LINE_DEG`).
+
+    A compressive jump taken in one step of length ``h`` steepens: the characteristics of the
+    edge's family next to it converge by the jump's angle and cross after about ``h / Delta``, so
+    with the resolution's step alone the net folds once ``h`` is small enough (a 0.18 deg jump at
+    a wall vertex 0.63 m above the outlet folded at resolution 96 with ``h`` = 2.3 mm and 4 mm, and
+    solved with 8 mm and more).  The first step along the edge is therefore at least
+    :data:`WEAK_SPREAD` times the jump (radians) times the vertex's height above the outlet
+    (:func:`_resample_edge`): the jump is spread over a width of the order by which the line and
+    its characteristic part over that height (half the jump times the path), an error already
+    made in replacing the line, independent of the resolution.
 
     Returns ``(region, line)``: the :class:`~granflow.silo.solution.Region` and the characteristic as a line (a
     :class:`~granflow.net.DiscontinuityBoundary` whose nodes after the vertex have equal states
@@ -330,7 +347,8 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     other = plus_info.left if side == "right" else plus_info.right
     end = -1 if side == "right" else 0
     rows = plus_net.rows
-    tol = 1e-9 * hopper.half_width(vertex, "axis")
+    width = hopper.half_width(vertex, on)
+    tol = 1e-9 * width
     start = next((m for m, r in enumerate(rows)
                   if len(r) and math.hypot(r.x[end] - vertex[0], r.y[end] - vertex[1]) <= tol), None)
     if start is None:
@@ -343,16 +361,17 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
             break
     if len(edge) < 2:
         return None
-    ex, ey, ep, epsi = _resample_edge(vertex, plus_state, edge, hopper.half_width(vertex, "axis") / n)
+    spread = WEAK_SPREAD * abs(psi_b - plus_state[1]) * max(vertex[0] - hopper.x_out, 0.0)
+    ex, ey, ep, epsi = _resample_edge(vertex, plus_state, edge, width / n, first=spread)
     # the edge of a right end is a beta line, crossed by the alpha family (and vice versa):
-    # its relation dp = -+2 p tan(phi) dpsi gives the vertex pressure on the axis
+    # its relation dp = -+2 p tan(phi) dpsi gives the vertex pressure on the boundary
     sign = 1.0 if side == "right" else -1.0
     p_vertex = plus_state[0] * math.exp(-sign * 2.0 * law.tan_phi * (psi_b - plus_state[1]))
     prescribed = PrescribedBoundary(ex, ey, ep, epsi, last_on_boundary=on_other, name="weak characteristic")
     after = boundaries.get(other) if on_other else None
     chain = ChainBoundary([(prescribed, prescribed.m_end), (after, None)])
-    axis = boundaries["axis"]
-    left, right = (chain, axis) if side == "right" else (axis, chain)
+    boundary = boundaries[on]
+    left, right = (chain, boundary) if side == "right" else (boundary, chain)
     row = Row(np.array([vertex[0]]), np.array([vertex[1]]), np.array([p_vertex]), np.array([psi_b]), 0,
               np.zeros(1, dtype=np.int8), True, True)
     try:
@@ -367,8 +386,8 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     # prescribed (resampled) ones, m = 1 .. len(ex); the boundary nodes after them are its own
     flat = net.flat()
     net.kind[(flat["kind"] == (1 if side == "right" else 2)) & (flat["m"] >= 1) & (flat["m"] <= len(ex))] = 0
-    region = Region(net, other if side == "right" else "axis", "axis" if side == "right" else other,
-                    plus_net.orientation)
+    region = Region(net, other if side == "right" else on, on if side == "right" else other,
+                    plus_net.orientation, "weak")
     line = _weak_line(law, vertex, plus_state, psi_b, p_vertex, (ex, ey, ep, epsi), side, plus_net.orientation, name)
     line.end_on = other if on_other else None
     return region, line
@@ -399,9 +418,11 @@ def _weak_line(law, vertex, plus_state, psi_b, p_vertex, edge, side, orientation
     return line
 
 
-def _resample_edge(vertex, plus_state, edge, step):
+def _resample_edge(vertex, plus_state, edge, step, first=0.0):
     """Points of the upstream edge ``edge`` (nodes ``(x, y, p, psi)`` from the vertex) at equal arc
-    lengths of about ``step``, interpolated linearly between its nodes (the last one kept).
+    lengths of about ``step``, interpolated linearly between its nodes (the last one kept); the
+    first point at least ``first`` from the vertex (the width the weak jump is spread over:
+    :func:`_weak_vertex_region`), the others at equal steps of about ``step`` beyond it.
 
     The edge's nodes crowd at the vertex (the upstream net's line ended there, its steps
     shrinking in its self-similar vertex net) and are few beyond: as Goursat data they gave the
@@ -411,6 +432,11 @@ def _resample_edge(vertex, plus_state, edge, step):
     x, y, p, psi = (np.array([v] + [node[k] for node in edge]) for k, v in
                     enumerate((vertex[0], vertex[1], plus_state[0], plus_state[1])))
     s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
-    count = max(2, math.ceil(s[-1] / step))
-    at = np.linspace(0.0, s[-1], count + 1)[1:]
+    first = min(first, 0.5 * s[-1])
+    if first > step:
+        count = max(1, math.ceil((s[-1] - first) / step))
+        at = np.concatenate([[0.0], np.linspace(first, s[-1], count + 1)])[1:]
+    else:
+        count = max(2, math.ceil(s[-1] / step))
+        at = np.linspace(0.0, s[-1], count + 1)[1:]
     return tuple(np.interp(at, s, v) for v in (x, y, p, psi))
