@@ -229,9 +229,11 @@ def _vertex_loop(top, regions, vertex, plus_state, first="corner"):
 def _unresolved_weak_line(top, exc, upstream, vertex, on, plus_state, name):
     """The weak vertex region (:func:`_weak_vertex_region`) in place of a region whose line failed
     with ``exc`` on its finest seed, if the line is weaker than :data:`WEAK_LINE_DEG` (a wedge,
-    not at a named limit, the failure the region's own); else ``None``."""
+    not at a named limit, the failure the region's own; not at a fully rough wall, itself a
+    characteristic); else ``None``."""
     psi_b = top.boundary_psi[on]
-    if (top.law.axisymmetric or exc.limit is not None or (exc.where or "").split(",")[0] != name
+    if (top.law.axisymmetric or (on == "wall" and top.rough) or exc.limit is not None
+            or (exc.where or "").split(",")[0] != name
             or not abs(psi_b - plus_state[1]) < math.radians(WEAK_LINE_DEG)):
         return None
     return _weak_vertex_region(top.law, top.hopper, upstream.net, upstream, vertex, plus_state, psi_b,
