@@ -190,7 +190,7 @@ def _flux_loss(result, x_above, x_below):
 
 @pytest.mark.slow
 def test_an_unresolved_weak_wall_line_is_its_characteristic():
-    """The case solves at 12 and 24 (about 25 and 20 s): the last line is the characteristic from
+    """The case solves at 12 and 24 (about 37 s for both): the last line is the characteristic from
     region 20's wall vertex, the wall is at its friction down to the outlet, the tractions are
     continuous across every line (the weak one to the order of its jump squared), the vertical
     balance is small and falls with the resolution, and the mass flux through the weak region

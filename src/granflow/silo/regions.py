@@ -57,8 +57,10 @@ WEAK_JUMP_DEG = 0.1
 #: phi = 44.05, phi_w = 13.89, 1 kPa, a 0.18 deg line at its region 20), that is a step of 0.6 mm,
 #: about 0.3 % of the distance, more than 768 intervals give (the line failed 0.15 m from its
 #: vertex with 384, 1.4 % steps turning by 3.3 times its 0.082 deg margin).  The replacement
-#: changes the states by O(jump^3) (1e-7 at 0.2 deg) and moves the jump by half the jump times its
-#: path, below the discretisation error at resolutions 12 to 96 (docs/limits.md).
+#: changes the states by O(jump^3) (4e-8 at 0.2 deg) and moves the jump by half the jump times its
+#: path; spreading the jump over the characteristic's first step (``vertices.WEAK_SPREAD``) moves
+#: the wall stress next to it by about 2e-4, the discretisation error between resolutions 12 and 96
+#: at the outlet (docs/solvable_domain.md).
 WEAK_LINE_DEG = 0.2
 
 

@@ -345,20 +345,8 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     if side is None:
         return None
     other = plus_info.left if side == "right" else plus_info.right
-    end = -1 if side == "right" else 0
-    rows = plus_net.rows
     width = hopper.half_width(vertex, on)
-    tol = 1e-9 * width
-    start = next((m for m, r in enumerate(rows)
-                  if len(r) and math.hypot(r.x[end] - vertex[0], r.y[end] - vertex[1]) <= tol), None)
-    if start is None:
-        return None
-    edge, on_other = [], False
-    for r in rows[start + 1:]:
-        edge.append(r.node(end if len(r) else 0))
-        if r.kind[end] != 0:  # the edge has reached the upstream net's other boundary
-            on_other = True
-            break
+    edge, on_other = _upstream_edge(plus_net, -1 if side == "right" else 0, vertex, 1e-9 * width)
     if len(edge) < 2:
         return None
     spread = WEAK_SPREAD * abs(psi_b - plus_state[1]) * max(vertex[0] - hopper.x_out, 0.0)
@@ -391,6 +379,24 @@ def _weak_vertex_region(law, hopper, plus_net, plus_info, vertex, plus_state, ps
     line = _weak_line(law, vertex, plus_state, psi_b, p_vertex, (ex, ey, ep, epsi), side, plus_net.orientation, name)
     line.end_on = other if on_other else None
     return region, line
+
+
+def _upstream_edge(plus_net, end, vertex, tol):
+    """The nodes ``(x, y, p, psi)`` of the characteristic bounding ``plus_net`` from ``vertex`` (the
+    ``end`` of its rows after the one that ends within ``tol`` of the vertex), up to the net's other
+    boundary, and whether it reaches that boundary: ``(edge, on_other)`` (no nodes if no row ends
+    at the vertex)."""
+    rows = plus_net.rows
+    start = next((m for m, r in enumerate(rows)
+                  if len(r) and math.hypot(r.x[end] - vertex[0], r.y[end] - vertex[1]) <= tol), None)
+    if start is None:
+        return [], False
+    edge = []
+    for r in rows[start + 1:]:
+        edge.append(r.node(end if len(r) else 0))
+        if r.kind[end] != 0:  # the edge has reached the upstream net's other boundary
+            return edge, True
+    return edge, False
 
 
 def _weak_line(law, vertex, plus_state, psi_b, p_vertex, edge, side, orientation, name):
