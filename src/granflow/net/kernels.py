@@ -56,7 +56,7 @@ ENTRY_POINTS = {
     "node_gradients": ("_velocity", f"{_A}, {_A}, {_A2}, {_I}, {_I}, boolean[::1]"),
     "march_velocity": ("_velocity", f"{_A}, {_A}, {_A}, int8[::1], {_I}, {_I}, {_A}, {_A}, boolean, boolean[::1], "
                                     f"{_A}, {_A}, float64, float64, float64, int64, {_A}, int64, {_A}, {_A2}, {_A}, "
-                                    f"{_A}, {_A}, {_A}, {_T2}, {_T2}, boolean"),
+                                    f"{_A}, {_A}, {_A}, {_A}, {_T2}, {_T2}, boolean"),
     "region_cells": ("_cells", f"{_A}, {_A}, int32[::1], int32[::1], {_I}"),
     "boundary_loop": ("_cells", "int64[:, ::1], int64[:, ::1], int32[::1], int64"),
     "polyline_distance": ("_cells", f"{_A2}, {_A2}"),
