@@ -248,6 +248,8 @@ def _cmd_hopper(args) -> int:
 
             exc.outside_domain = documented_domain(problem.inputs()) or ""
         raise
+    for warning in result.summary.get("warnings", []):
+        _say(f"granflow: warning: {warning}")
     if values["json"]:
         print(json.dumps(result.summary, indent=2))
     else:

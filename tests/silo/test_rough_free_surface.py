@@ -258,3 +258,19 @@ def test_steep_rough_free_surface_finds_its_corner_field():
         assert max(checks.traction_jumps(result, k)) < 1e-9, k
     x_top = result.summary["x_top"]
     assert max(abs(checks.vertical_balance(result, f * x_top)) for f in (0.8, 0.5, 0.2)) < 5e-4
+
+
+def test_a_velocity_field_that_loses_mass_says_so():
+    """The traced rough corner at high phi (theta_w = 20.54, phi = 44.26, phi_w = 47.29 deg, a free
+    surface) leaves a thin wall layer whose velocity does not converge (docs/solvable_domain.md):
+    its discharge departs from the inlet's flux by 22 % at resolution 12.  The run still solves
+    (its stress checks hold), and its summary says the velocity field loses mass; an ordinary
+    discharge case of the sample is within the tolerance and says nothing."""
+    from granflow.silo.assemble import MASS_FLUX_TOLERANCE
+
+    bad = granflow.solve_hopper(theta_w=20.54, phi=44.26, phi_w=47.29, surcharge=0.0, resolution=12)
+    assert bad.summary["mass_flux_error"] > 0.1
+    assert len(bad.summary["warnings"]) == 1 and "does not conserve mass" in bad.summary["warnings"][0]
+    good = granflow.solve_hopper(theta_w=23.0, phi=30.0, phi_w=11.5, resolution=12)
+    assert abs(good.summary["mass_flux_error"]) < 0.1 * MASS_FLUX_TOLERANCE and "warnings" not in good.summary
+    assert granflow.solve_hopper(top="radial", resolution=12).summary["mass_flux_error"] is None

@@ -271,11 +271,39 @@ def _add_section_integrals(result, summary, x_out, with_velocity):
         from ..checks import section_flux
 
         summary["discharge_rate"] = section_flux(result, x_out)
+        summary["mass_flux_error"] = _mass_flux_error(summary, result.inputs)
         from ..checks import negative_work_fraction
 
         summary["negative_work_fraction"] = negative_work_fraction(result)
     else:
         summary["velocity"] = "not computed: in the filling state the material is at rest"
+
+
+#: Above this relative error of the outlet's discharge against the inlet's flux a discharge run's
+#: summary carries a warning (``warnings``): the 101 solved discharge cases of the wedge sample
+#: (``benchmarks/domain_sample.py``, seeds 0-199) stay within 1.3 % at resolution 12 and 0.5 % at
+#: 24 (medians 0.10 % and 0.05 %), a velocity field that loses mass in an unresolved layer
+#: (docs/solvable_domain.md) by 4-22 %.
+MASS_FLUX_TOLERANCE = 0.02
+
+
+def _mass_flux_error(summary, inputs):
+    """``discharge_rate / inlet flux - 1`` under a flat (or deep) top, where the inlet's flux is
+    known exactly (uniform descent at ``inlet_velocity`` over the top: its width, or its circle
+    in a cone); ``None`` on the radial top.  Beyond :data:`MASS_FLUX_TOLERANCE` it adds a line to
+    ``summary["warnings"]``: the velocity field does not conserve mass (the stress field and the
+    wall loads are not affected)."""
+    if inputs.get("top") == "radial":
+        return None
+    half = 0.5 * inputs["top_width"]
+    inlet = inputs["inlet_velocity"] * (math.pi * half * half if inputs.get("geometry") == "conical" else 2.0 * half)
+    error = summary["discharge_rate"] / inlet - 1.0
+    if abs(error) > MASS_FLUX_TOLERANCE:
+        summary.setdefault("warnings", []).append(
+            f"the velocity field does not conserve mass: the discharge through the outlet differs from the "
+            f"inlet's flux by {100.0 * error:+.1f} % (more than {100.0 * MASS_FLUX_TOLERANCE:g} %); the stress "
+            "field and the wall loads are not affected")
+    return error
 
 
 def _first_wall_node_below(info, flat, boundary, x_out, region, keys):
