@@ -301,8 +301,9 @@ def _mass_flux_error(summary, inputs):
     if abs(error) > MASS_FLUX_TOLERANCE:
         summary.setdefault("warnings", []).append(
             f"the velocity field does not conserve mass: the discharge through the outlet differs from the "
-            f"inlet's flux by {100.0 * error:+.1f} % (more than {100.0 * MASS_FLUX_TOLERANCE:g} %); the stress "
-            "field and the wall loads are not affected")
+            f"inlet's flux by {100.0 * error:+.1f} % (more than {100.0 * MASS_FLUX_TOLERANCE:g} %): a finer "
+            "--resolution reduces it where the field converges (a fully rough wall under a free surface needs "
+            "48 or more); the stress field and the wall loads are not affected")
     return error
 
 
