@@ -16,6 +16,7 @@ too): about a minute on two cores from a cold numba cache, 20 s from a warm one.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import json
 import sys
@@ -55,30 +56,25 @@ def build(folder) -> Path:
     return path
 
 
+@contextlib.contextmanager
 def _releasing_the_gil():
     """A context in which numba.pycc compiles its wrappers to release the interpreter lock:
     numba.pycc builds its flags from ``numba.pycc.compiler.Flags`` and offers no option of its
     own for it, so that name is replaced by a subclass that sets it, for the build only."""
-    import contextlib
-
     from numba.pycc import compiler
 
-    @contextlib.contextmanager
-    def context():
-        original = compiler.Flags
+    original = compiler.Flags
 
-        class Flags(original):
-            def __init__(self, *args, **kwargs):
-                super().__init__(*args, **kwargs)
-                self.release_gil = True
+    class Flags(original):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            self.release_gil = True
 
-        compiler.Flags = Flags
-        try:
-            yield
-        finally:
-            compiler.Flags = original
-
-    return context()
+    compiler.Flags = Flags
+    try:
+        yield
+    finally:
+        compiler.Flags = original
 
 
 if __name__ == "__main__":  # pragma: no cover - run by setup.py in a process of its own
